@@ -1,0 +1,10 @@
+# `icocal`, the command-line tool: one file per subcommand, registered in icocal.cpp.
+add_executable(icocal
+  icocal.cpp
+  cmd_design.cpp
+  cmd_fit.cpp
+)
+target_link_libraries(icocal PRIVATE icocal_core CLI11::CLI11 icocal_warnings)
+if(ICOCAL_BUILD_DEVICES)
+  target_compile_definitions(icocal PRIVATE ICOCAL_WITH_DEVICES=1)
+endif()

@@ -1,0 +1,16 @@
+// Subcommands of the `icocal` CLI. Each add*Command registers its options on `cli` and sets
+// `run` (from its callback) to the function that does the work and returns the exit status.
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace icocal::cli {
+
+using Run = std::function<int()>;
+
+void addDesignCommand(CLI::App& cli, Run& run);
+void addFitCommand(CLI::App& cli, Run& run);
+
+}  // namespace icocal::cli

@@ -1,0 +1,23 @@
+// icocal: calibrate a triaxial accelerometer from the command line.
+#include <cstdio>
+#include <exception>
+
+#include "app/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App cli{"icocal: accelerometer calibration with the icosahedron design (Ye & Su 2015)"};
+  cli.require_subcommand(1);
+  cli.set_version_flag("--version", ICOCAL_VERSION);
+
+  icocal::cli::Run run;
+  icocal::cli::addDesignCommand(cli, run);
+  icocal::cli::addFitCommand(cli, run);
+
+  CLI11_PARSE(cli, argc, argv);
+  try {
+    return run ? run() : 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "icocal: %s\n", e.what());
+    return 1;
+  }
+}

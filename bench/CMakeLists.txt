@@ -1,0 +1,3 @@
+# Google Benchmark programs: speed figures, never run as tests. Figures go in docs/.
+add_executable(bench_fit bench_fit.cpp)
+target_link_libraries(bench_fit PRIVATE icocal_core benchmark::benchmark icocal_warnings)

@@ -1,0 +1,46 @@
+// One reading of a triaxial accelerometer as it comes off a device, in the device's units.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include "core/model.hpp"
+
+namespace icocal {
+
+/// Flags carried by a Sample.
+enum SampleFlags : std::uint32_t {
+  kSampleSaturated = 1u << 0,    ///< an axis reached the device's range
+  kSampleSequenceGap = 1u << 1,  ///< one or more reports were lost just before this one
+};
+
+/// A raw sample: timestamp (s), three axes in input units (counts), optional temperature (°C).
+struct Sample {
+  double t = 0.0;
+  std::array<double, 3> axes{0.0, 0.0, 0.0};
+  float temperature = NAN;  ///< NaN when the device does not report it
+  std::uint32_t flags = 0;  ///< SampleFlags
+
+  bool saturated() const { return (flags & kSampleSaturated) != 0; }
+  bool afterGap() const { return (flags & kSampleSequenceGap) != 0; }
+  bool hasTemperature() const { return !std::isnan(temperature); }
+  bool finite() const {
+    return std::isfinite(t) && std::isfinite(axes[0]) && std::isfinite(axes[1]) &&
+           std::isfinite(axes[2]);
+  }
+};
+
+/// How input units map to g: v = (counts - zero) / sensitivity, per axis.
+struct InputUnits {
+  double sensitivity = 1.0;     ///< units per g (ADXL345: 256 LSB/g)
+  Vec3 zero = Vec3::Zero();     ///< nominal zero-g reading, in units (16-bit ADC: 32768)
+  double range_g = INFINITY;    ///< full-scale range in g; |v| at or beyond it is saturated
+
+  /// Uncalibrated acceleration V in g of a sample.
+  Vec3 toG(const Sample& s) const {
+    return (Vec3(s.axes[0], s.axes[1], s.axes[2]) - zero) / sensitivity;
+  }
+};
+
+}  // namespace icocal
