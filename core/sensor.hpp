@@ -1,0 +1,24 @@
+// Who a calibration belongs to: the identity and nominal units of the sensor.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/sample.hpp"
+
+namespace icocal {
+
+/// Identity and nominal settings of a sensor, as the device layer reports them.
+struct SensorIdentity {
+  std::string name = "simulated ADXL345";
+  std::string transport = "sim";  ///< sim, replay, hid, usb, serial
+  std::uint16_t vid = 0;
+  std::uint16_t pid = 0;
+  std::string serial;
+  std::string profile;           ///< device profile name, empty when none
+  std::string units = "counts";  ///< what the raw axes are in
+  InputUnits input;              ///< nominal sensitivity (units per g), zero and range
+  double rate_hz = 100.0;        ///< output data rate
+};
+
+}  // namespace icocal

@@ -1,0 +1,15 @@
+# libFuzzer targets (clang, -DICOCAL_FUZZ=ON). Each runs for a bounded time as a ctest.
+#   icocal_add_fuzzer(NAME SOURCE LIBS...)
+set(ICOCAL_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs under ctest")
+function(icocal_add_fuzzer name source)
+  add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  add_test(NAME ${name}
+           COMMAND ${name} -max_total_time=${ICOCAL_FUZZ_SECONDS} -rss_limit_mb=2048
+                   -print_final_stats=1)
+  set_tests_properties(${name} PROPERTIES LABELS fuzz TIMEOUT 300)
+endfunction()
+
+# Registered by the folders they test:
