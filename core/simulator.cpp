@@ -1,0 +1,150 @@
+// Virtual ADXL345 and simulated calibration tour (see simulator.hpp).
+#include "core/simulator.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+
+namespace icocal {
+
+SimulatedSensor SimulatedSensor::adxl345(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> sensitivity(230.0, 282.0);  // LSB/g, datasheet
+  std::uniform_real_distribution<double> cross_axis(-0.01, 0.01);    // ±1 %
+  std::uniform_real_distribution<double> offset_xy(-0.150, 0.150);   // g
+  std::uniform_real_distribution<double> offset_z(-0.250, 0.250);    // g
+  SimulatedSensor s;
+  s.units.sensitivity = 256.0;
+  s.units.zero = Vec3::Zero();
+  s.units.range_g = 2.0;
+  Mat3 S = Mat3::Zero();
+  for (int i = 0; i < 3; ++i) S(i, i) = 256.0 / sensitivity(rng);
+  S(0, 1) = S(1, 0) = cross_axis(rng);
+  S(0, 2) = S(2, 0) = cross_axis(rng);
+  S(1, 2) = S(2, 1) = cross_axis(rng);
+  s.truth.S = S;
+  s.truth.O = Vec3(offset_xy(rng), offset_xy(rng), offset_z(rng));
+  s.noise_g = 0.004;
+  return s;
+}
+
+Vec3 SimulatedSensor::idealReading(const Vec3& gravity_body_g) const {
+  // Inverse of eq. 8: A = S (V + O)  ⇒  V = S⁻¹ A − O.
+  return truth.S.inverse() * gravity_body_g - truth.O;
+}
+
+Sample SimulatedSensor::read(const Vec3& gravity_body_g, double t, std::mt19937_64& rng) const {
+  std::normal_distribution<double> noise(0.0, noise_g);
+  const Vec3 v = idealReading(gravity_body_g);
+  Sample s;
+  s.t = t;
+  s.temperature = temperature_c;
+  const double full_scale = units.range_g * units.sensitivity;  // counts from zero
+  for (int i = 0; i < 3; ++i) {
+    const double noisy = v[i] + (noise_g > 0.0 ? noise(rng) : 0.0);
+    double counts = std::round(noisy * units.sensitivity);
+    if (std::isfinite(full_scale) && std::abs(counts) >= full_scale) {
+      counts = std::copysign(full_scale, counts);
+      s.flags |= kSampleSaturated;
+    }
+    s.axes[static_cast<std::size_t>(i)] = counts + units.zero[i];
+  }
+  return s;
+}
+
+Eigen::Quaterniond SimulatedTour::orientationFor(const Vec3& d) {
+  // The rotation that takes the body vector d onto world up: then q⁻¹·up = d.
+  return Eigen::Quaterniond::FromTwoVectors(d.normalized(), Vec3::UnitZ());
+}
+
+SimulatedTour::SimulatedTour(SimulatedSensor sensor, TourOptions options)
+    : sensor_(std::move(sensor)), options_(std::move(options)), rng_(options_.seed) {
+  assert(options_.rate_hz > 0.0 && options_.time_scale > 0.0);
+  order_ = options_.order;
+  if (order_.empty()) {
+    for (int k = 0; k < kTargetCount; ++k) order_.push_back(k);
+  }
+  const auto& targets = icosahedronTargets();
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  poses_.push_back(orientationFor(options_.start_direction));
+  Vec3 previous = options_.start_direction.normalized();
+  for (int k : order_) {
+    assert(k >= 0 && k < kTargetCount);
+    const Vec3 x = targets[static_cast<std::size_t>(k)].normalized();
+    // Miss the target by an angle up to tilt_error_deg about a random axis perpendicular to it.
+    Vec3 axis = Vec3(gauss(rng_), gauss(rng_), gauss(rng_)).cross(x);
+    if (axis.norm() < 1e-9) axis = x.unitOrthogonal();
+    const double angle = options_.tilt_error_deg * unit(rng_) * std::numbers::pi / 180.0;
+    const Vec3 held = Eigen::AngleAxisd(angle, axis.normalized()) * x;
+    held_.push_back(held);
+    // Turn the body the shortest way from the previous direction to this one, so the slerp
+    // between holds moves gravity along a great circle (q'⁻¹·up = R·q⁻¹·up = R·d = held).
+    const Eigen::Quaterniond turn = Eigen::Quaterniond::FromTwoVectors(previous, held);
+    poses_.push_back((poses_.back() * turn.inverse()).normalized());
+    previous = held;
+  }
+  for (double& phase : shake_phase_) phase = 2.0 * std::numbers::pi * unit(rng_);
+  evaluate(0.0);
+}
+
+double SimulatedTour::duration() const {
+  const double segment = (options_.hold_s + options_.move_s) * options_.time_scale;
+  return segment * static_cast<double>(order_.size());
+}
+
+void SimulatedTour::evaluate(double t) {
+  const double move = options_.move_s * options_.time_scale;
+  const double hold = options_.hold_s * options_.time_scale;
+  const double segment = move + hold;
+  const std::size_t count = order_.size();
+  std::size_t seg = segment > 0.0 ? static_cast<std::size_t>(std::floor(t / segment)) : count;
+  double u = t - static_cast<double>(seg) * segment;
+  if (seg >= count) {  // after the tour: hold the last pose
+    seg = count - 1;
+    u = segment;
+  }
+  Vec3 shake_world = Vec3::Zero();
+  if (u < move) {
+    const double phase = u / move;  // 0..1
+    const double eased = 0.5 * (1.0 - std::cos(std::numbers::pi * phase));
+    orientation_ = poses_[seg].slerp(eased, poses_[seg + 1]);
+    // Hand shake: a few Hz on each axis, fading in and out with the move.
+    const double envelope = std::sin(std::numbers::pi * phase);
+    const double freq_hz[3] = {3.1, 4.3, 5.7};
+    for (int i = 0; i < 3; ++i) {
+      shake_world[i] = options_.motion_jitter_g * envelope *
+                       std::sin(2.0 * std::numbers::pi * freq_hz[i] * t + shake_phase_[i]);
+    }
+    current_target_ = kFreePose;
+  } else {
+    orientation_ = poses_[seg + 1];
+    current_target_ = order_[seg];
+  }
+  gravity_body_ = orientation_.inverse() * (Vec3::UnitZ() + shake_world);
+}
+
+bool SimulatedTour::next(Sample& sample) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  bool gap = false;
+  const double end = duration();
+  for (;;) {
+    const double t = static_cast<double>(index_) / options_.rate_hz;
+    if (!options_.endless && t > end) return false;
+    ++index_;
+    if (options_.dropout_probability > 0.0 && unit(rng_) < options_.dropout_probability) {
+      ++dropped_;
+      gap = true;
+      continue;
+    }
+    t_ = t;
+    break;
+  }
+  evaluate(t_);
+  sample = sensor_.read(gravity_body_, t_, rng_);
+  if (gap) sample.flags |= kSampleSequenceGap;
+  return true;
+}
+
+}  // namespace icocal

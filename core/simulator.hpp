@@ -1,0 +1,107 @@
+// A virtual ADXL345 and a simulated calibration tour through the 12 icosahedron targets:
+// pure C++/Eigen, seedable, used by the tests, `icocal demo`, the device `sim` source and
+// the GUI. The sensor follows the model inverted (eq. 8): V = S⁻¹ A − O.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "core/design.hpp"
+#include "core/model.hpp"
+#include "core/observation.hpp"
+#include "core/sample.hpp"
+
+namespace icocal {
+
+/// A virtual triaxial accelerometer with a known (true) calibration.
+struct SimulatedSensor {
+  Calibration truth;          ///< the S, O a perfect calibration would recover
+  InputUnits units;           ///< nominal sensitivity (counts per g), zero (counts) and range (g)
+  double noise_g = 0.004;     ///< white noise per axis (g rms), before rounding to counts
+  float temperature_c = NAN;  ///< reported temperature (°C), NaN: the device has no sensor
+
+  /// An ADXL345 in full resolution (256 LSB/g nominal, ±2 g range, zero at 0 counts) whose
+  /// true parameters are drawn from the datasheet ranges (paper Table 1): sensitivity
+  /// 230–282 LSB/g (S_ii = 256/k), cross-axis ±1 % (S_ij), 0 g offset ±150 mg on X and Y and
+  /// ±250 mg on Z (O), noise 4 mg rms per axis at 100 Hz. Same seed, same sensor.
+  static SimulatedSensor adxl345(std::uint64_t seed);
+
+  /// Uncalibrated reading V (g) of a true specific force A (g, body frame), without noise.
+  Vec3 idealReading(const Vec3& gravity_body_g) const;
+
+  /// One sample: V = S⁻¹A − O plus noise, counts = V·sensitivity + zero rounded to integers,
+  /// clamped at ±range (then flagged kSampleSaturated). Timestamp t (s).
+  Sample read(const Vec3& gravity_body_g, double t, std::mt19937_64& rng) const;
+};
+
+/// How a simulated tour is played.
+struct TourOptions {
+  std::vector<int> order;                ///< target indices to visit; empty: 0, 1, …, 11
+  double rate_hz = 100.0;                ///< output data rate
+  double hold_s = 3.0;                   ///< time held still at each target
+  double move_s = 2.0;                   ///< time moving between holds (also from the start pose)
+  double time_scale = 1.0;               ///< multiplies hold_s and move_s: 0.25 plays 4× faster
+  double tilt_error_deg = 3.0;           ///< each hold misses its target by up to this angle
+  double motion_jitter_g = 0.05;         ///< hand shake (linear acceleration) while moving
+  double dropout_probability = 0;        ///< chance a sample is lost (the next one flags the gap)
+  bool endless = false;                  ///< after the last hold, keep holding it forever
+  Vec3 start_direction = Vec3::UnitZ();  ///< specific force before the first move (flat)
+  std::uint64_t seed = 1;                ///< noise, tilt errors and dropouts
+};
+
+/// A sample stream of a person turning the sensor through the targets: smooth motion
+/// (slerp with cosine easing, plus hand shake) between still holds at each target.
+class SimulatedTour {
+ public:
+  SimulatedTour(SimulatedSensor sensor, TourOptions options);
+
+  /// Produces the next sample; false when the tour is over (never, when endless).
+  bool next(Sample& sample);
+
+  /// True orientation of the body at the last sample: rotates body vectors into the world
+  /// frame (world z up), so orientation().inverse() * UnitZ is the specific force in g.
+  Eigen::Quaterniond orientation() const { return orientation_; }
+  /// True specific force in the body frame at the last sample (g), including hand shake.
+  Vec3 gravityBody() const { return gravity_body_; }
+  /// Index of the target being held at the last sample, or kFreePose while moving.
+  int currentTarget() const { return current_target_; }
+  /// Whether the last sample was inside a hold.
+  bool holding() const { return current_target_ >= 0; }
+  /// Timestamp of the last sample (s).
+  double time() const { return t_; }
+  /// Length of the tour (s), from the first move to the end of the last hold.
+  double duration() const;
+  /// Directions actually held (unit, body frame), one per visited target, after tilt errors.
+  const std::vector<Vec3>& heldDirections() const { return held_; }
+  /// The visit order used.
+  const std::vector<int>& order() const { return order_; }
+  /// The sensor being toured.
+  const SimulatedSensor& sensor() const { return sensor_; }
+  /// Samples lost to dropouts so far.
+  std::uint64_t droppedSamples() const { return dropped_; }
+
+  /// Body orientation (body→world) whose measured specific force is the unit vector d.
+  static Eigen::Quaterniond orientationFor(const Vec3& d);
+
+ private:
+  void evaluate(double t);
+
+  SimulatedSensor sensor_;
+  TourOptions options_;
+  std::vector<int> order_;
+  std::vector<Vec3> held_;
+  std::vector<Eigen::Quaterniond> poses_;  // start pose, then one per hold
+  std::mt19937_64 rng_;
+  std::uint64_t index_ = 0;
+  std::uint64_t dropped_ = 0;
+  double t_ = 0.0;
+  double shake_phase_[3] = {0.0, 0.0, 0.0};
+  Eigen::Quaterniond orientation_ = Eigen::Quaterniond::Identity();
+  Vec3 gravity_body_ = Vec3::UnitZ();
+  int current_target_ = kFreePose;
+};
+
+}  // namespace icocal
