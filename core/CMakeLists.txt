@@ -4,6 +4,7 @@ add_library(icocal_core STATIC
   model.cpp
   design.cpp
   fit.cpp
+  recording.cpp
   simulator.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})
