@@ -6,6 +6,7 @@ add_library(icocal_core STATIC
   fit.cpp
   recording.cpp
   simulator.cpp
+  fit_json.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icocal_core

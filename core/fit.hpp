@@ -46,14 +46,33 @@ struct FitResult {
   double error_before_mg = 0.0;  ///< mean |(|V| − 1)| · 1000
   double error_after_mg = 0.0;   ///< mean |(|A| − 1)| · 1000
   std::vector<double> residuals_g;  ///< |A_i| − 1 per used observation
+  /// Weighted residual sum of squares Σ r_i² / var(r_i) and its degrees of freedom N − 9.
+  double chi2 = 0.0;
+  int dof = 0;
+  /// The covariance is (JᵀWJ)⁻¹ · max(1, χ²/dof): when the poses scatter more than their
+  /// own noise predicts (a tilt during a hold, a bad noise figure), the uncertainty grows
+  /// with the scatter instead of staying optimistic.
+  double covariance_scale = 1.0;
   DesignMetrics design;          ///< posterior design metrics from calibrated directions
+  std::vector<std::string> warnings;  ///< things the user should check, in words
 };
+
+/// Only the estimate (no covariance, no design metrics): what the benchmarks time.
+struct Estimate {
+  Calibration calibration;
+  int iterations = 0;
+};
+
+/// Estimates S and O from usable (finite) observations with the chosen method.
+Result<Estimate> estimateCalibration(std::span<const Observation> observations,
+                                     const FitOptions& options = {});
 
 /// Least-squares β of the linear regression Xβ = 1 (eq. 18). Refuses rank < 9.
 Result<Regressor> linearRegression(std::span<const Vec3> v);
 
 /// The paper's approximate mapping β → (S, O) (eq. 15, with its lost factor 2 restored).
-Calibration approximateFromBeta(const Regressor& beta);
+/// Refuses β with a non-positive square term (no real sensitivity).
+Result<Calibration> approximateFromBeta(const Regressor& beta);
 
 /// Exact mapping β → (S, O): Q' from β, O = ½Q'⁻¹b', Q = Q'/(1+OᵀQ'O), S = sqrt(Q).
 /// Refuses a Q' that is not positive definite (the data are not on an ellipsoid).
