@@ -144,6 +144,9 @@ class ImuSource {
   }
   /// Sets the status and its message.
   void setStatus(ConnectionStatus status, std::string message = {});
+  /// Waits (reader thread) until the ring buffer has room or stop is requested: for sources
+  /// that can wait, such as a replay as fast as possible, so that nothing is dropped.
+  void waitForRoom(const std::stop_token& stop) const;
   void countGap(std::uint64_t lost) { dropped_gap_.fetch_add(lost, std::memory_order_relaxed); }
   void countMalformed() { malformed_.fetch_add(1, std::memory_order_relaxed); }
   void countReconnect() { reconnects_.fetch_add(1, std::memory_order_relaxed); }

@@ -1,0 +1,19 @@
+# icocal_device: ImuSource and its sources (simulator, replay, HID, USB, serial), device
+# profiles and report/line parsers. Links core PUBLIC (its headers use core types).
+pkg_check_modules(HIDAPI_HIDRAW REQUIRED IMPORTED_TARGET hidapi-hidraw)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+
+add_library(icocal_device STATIC
+  source.cpp
+  sim_source.cpp
+  replay_source.cpp
+  recorder.cpp
+  pending_transports.cpp
+)
+target_link_libraries(icocal_device
+  PUBLIC icocal_core Threads::Threads
+  PRIVATE icocal_warnings nlohmann_json::nlohmann_json PkgConfig::HIDAPI_HIDRAW PkgConfig::LIBUSB
+          PkgConfig::LIBSERIALPORT)
+target_compile_definitions(icocal_device
+  PRIVATE ICOCAL_PROFILE_DIR="${PROJECT_SOURCE_DIR}/assets/profiles")

@@ -1,0 +1,135 @@
+// The `sim` source: a virtual ADXL345 (core/simulator.hpp) in a reader thread, paced in real
+// time. Its orientation is held where the caller sets it, or follows a scripted tour.
+#include <chrono>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <thread>
+
+#include "device/factories.hpp"
+
+namespace icocal::detail {
+namespace {
+
+class SimulatedSource final : public ImuSource, public SimulatorControl {
+ public:
+  SimulatedSource(std::uint64_t seed, const SourceOptions& options)
+      : ImuSource(options),
+        seed_(seed),
+        sensor_(SimulatedSensor::adxl345(seed)),
+        rng_(seed ^ 0x5eed) {
+    info_.transport = Transport::Sim;
+    info_.name = "simulated ADXL345 (seed " + std::to_string(seed) + ")";
+    info_.serial = "sim-" + std::to_string(seed);
+    info_.units = "counts";
+    info_.rate_hz = options.sim_rate_hz > 0.0 ? options.sim_rate_hz : 100.0;
+    info_.input = sensor_.units;
+    if (options.sim_tour) startTour(options.sim_tour_options, 0.0);
+  }
+  ~SimulatedSource() override { stop(); }
+
+  Status open() override {
+    setStatus(ConnectionStatus::Open);
+    return Ok{};
+  }
+  SimulatorControl* simulator() override { return this; }
+
+  void setOrientation(const Eigen::Quaterniond& body_to_world) override {
+    std::lock_guard lock(mutex_);
+    tour_.reset();
+    orientation_ = body_to_world.normalized();
+    target_ = kFreePose;
+  }
+  void playTour(const TourOptions& options) override {
+    std::lock_guard lock(mutex_);
+    TourOptions tour = options;
+    tour.start_direction = orientation_.inverse() * Vec3::UnitZ();
+    startTour(tour, next_t_);
+  }
+  Eigen::Quaterniond orientation() const override {
+    std::lock_guard lock(mutex_);
+    return orientation_;
+  }
+  int currentTarget() const override {
+    std::lock_guard lock(mutex_);
+    return target_;
+  }
+  SimulatedSensor sensor() const override { return sensor_; }
+
+ protected:
+  void readerLoop(std::stop_token stop) override {
+    using Clock = std::chrono::steady_clock;
+    const double dt = 1.0 / info_.rate_hz;
+    const auto started = Clock::now();
+    const double t0 = next_t_;
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    bool gap = false;
+    while (!stop.stop_requested()) {
+      const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+      const double due = t0 + elapsed;
+      {
+        std::lock_guard lock(mutex_);
+        while (next_t_ <= due) {
+          Sample s;
+          if (tour_) {
+            const std::uint64_t lost_before = tour_->droppedSamples();
+            if (!tour_->next(s)) {
+              tour_.reset();
+              setStatus(ConnectionStatus::Ended, "the scripted tour is over");
+              return;
+            }
+            countGap(tour_->droppedSamples() - lost_before);
+            s.t += tour_start_t_;
+            orientation_ = tour_->orientation();
+            target_ = tour_->currentTarget();
+            next_t_ = s.t + dt;
+          } else {
+            const double t = next_t_;
+            next_t_ += dt;
+            if (options_.sim_dropout_probability > 0.0 &&
+                unit(rng_) < options_.sim_dropout_probability) {
+              countGap(1);
+              gap = true;
+              continue;
+            }
+            s = sensor_.read(orientation_.inverse() * Vec3::UnitZ(), t, rng_);
+            if (gap) s.flags |= kSampleSequenceGap;
+            gap = false;
+          }
+          publish(s);
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::duration<double>(dt < 0.005 ? dt : 0.005));
+    }
+  }
+
+ private:
+  // Caller holds mutex_ (or is the constructor).
+  void startTour(TourOptions options, double t_start) {
+    options.rate_hz = info_.rate_hz;
+    options.seed = seed_;
+    if (options.dropout_probability == 0.0) {
+      options.dropout_probability = options_.sim_dropout_probability;
+    }
+    tour_.emplace(sensor_, options);
+    tour_start_t_ = t_start;
+  }
+
+  std::uint64_t seed_;
+  SimulatedSensor sensor_;
+  mutable std::mutex mutex_;
+  std::mt19937_64 rng_;
+  std::optional<SimulatedTour> tour_;
+  double tour_start_t_ = 0.0;
+  double next_t_ = 0.0;  // timestamp of the next sample (s)
+  Eigen::Quaterniond orientation_ = Eigen::Quaterniond::Identity();
+  int target_ = kFreePose;
+};
+
+}  // namespace
+
+std::unique_ptr<ImuSource> makeSimSource(std::uint64_t seed, const SourceOptions& options) {
+  return std::make_unique<SimulatedSource>(seed, options);
+}
+
+}  // namespace icocal::detail

@@ -1,0 +1,14 @@
+# icocal_device_tests: one gtest executable. Plain tests run directly; the HID/USB ones run
+# under umockdev (umockdev-run replays recorded devices, umockdev-wrapper for a testbed).
+add_executable(icocal_device_tests
+  test_ring_buffer.cpp
+  test_sim_source.cpp
+  test_replay_record.cpp
+)
+target_link_libraries(icocal_device_tests PRIVATE icocal_device GTest::gtest_main icocal_warnings)
+target_compile_definitions(icocal_device_tests
+  PRIVATE ICOCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(icocal_device_tests
+  TEST_FILTER "-Umockdev*"
+  PROPERTIES LABELS device TIMEOUT 60
+  DISCOVERY_TIMEOUT 60)
