@@ -166,13 +166,14 @@ Result<Regressor> linearRegression(std::span<const Vec3> v) {
     xty += f;
   }
   xtx.triangularView<Eigen::StrictlyUpper>() = xtx.transpose();
-  // Rank from the eigenvalues of the normal matrix, scale-free.
-  const Eigen::SelfAdjointEigenSolver<Mat9> eig(xtx);
-  const double largest = eig.eigenvalues().cwiseAbs().maxCoeff();
-  if (!(largest > 0) || eig.eigenvalues()(0) <= 1e-12 * largest) return Error{rankError(v)};
-  const Regressor beta = eig.eigenvectors() *
-                         (eig.eigenvalues().cwiseInverse().asDiagonal() *
-                          (eig.eigenvectors().transpose() * xty));
+  // A pivoted LDLT both solves and reveals rank: a pivot that vanishes relative to the
+  // largest means a direction of β the poses never excite.
+  const Eigen::LDLT<Mat9> ldlt(xtx);
+  const auto d = ldlt.vectorD();
+  const double largest = d.cwiseAbs().maxCoeff();
+  if (ldlt.info() != Eigen::Success || !(largest > 0) || d.minCoeff() <= 1e-12 * largest)
+    return Error{rankError(v)};
+  const Regressor beta = ldlt.solve(xty);
   if (!beta.allFinite()) return Error{"The linear regression produced non-finite values."};
   return beta;
 }
