@@ -1,0 +1,180 @@
+// A calibration session: turns a live sample stream into captured poses (auto at the 12
+// icosahedron targets, or manual), owns the observations, refits after every change and
+// hands the GUI a plain, copyable SessionSnapshot. Every change is journaled to disk as it
+// happens (core/journal.hpp), so a crash loses nothing captured. Thresholds: docs/capture.md.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/design.hpp"
+#include "core/fit.hpp"
+#include "core/observation.hpp"
+#include "core/result.hpp"
+#include "core/sample.hpp"
+#include "core/sensor.hpp"
+#include "core/stillness.hpp"
+
+namespace icocal {
+
+class Journal;
+
+/// How poses are taken.
+enum class CaptureMode {
+  kAuto,    ///< a still hold within the tolerance of an uncaptured target is captured
+  kManual,  ///< only captureNow() captures (the current still run, anywhere)
+};
+
+/// "auto" or "manual".
+std::string_view toString(CaptureMode m);
+
+/// When a calibration is "good enough" (docs/capture.md explains each figure).
+struct VerdictThresholds {
+  double min_d_efficiency = 0.90;      ///< posterior D-efficiency of the captured design
+  double max_residual_rms_mg = 10.0;   ///< RMS of |A| − 1 over the poses (GGIR: 10 mg)
+  double max_scale_stderr = 0.002;     ///< standard error of each S entry (0.2 %)
+  double max_offset_stderr_g = 0.002;  ///< standard error of each offset (2 mg)
+  bool reject_outliers = true;         ///< an outlier pose makes the verdict "not yet"
+};
+
+/// Everything a session is configured with (journaled with the device identity).
+struct SessionOptions {
+  StillnessOptions stillness;
+  CaptureMode mode = CaptureMode::kAuto;
+  /// Largest angle between the calibrated live direction and a target for auto-capture (°).
+  double target_tolerance_deg = 15.0;
+  /// The same before the first fit, on the uncalibrated direction: datasheet offsets and
+  /// sensitivities alone can tilt it by up to ~20° (°).
+  double uncalibrated_tolerance_deg = 25.0;
+  /// A pose is an outlier when its leave-one-out residual exceeds
+  /// max(outlier_floor_mg, outlier_factor × median of all leave-one-out residuals).
+  double outlier_factor = 4.0;
+  double outlier_floor_mg = 5.0;
+  FitOptions fit;  ///< geometric (from the closed form) by default
+  VerdictThresholds verdict;
+};
+
+/// One captured pose as the GUI lists it.
+struct PoseReport {
+  Observation observation;
+  double residual_mg = NAN;        ///< |A| − 1 under the current fit (mg), NaN without a fit
+  double loo_residual_mg = NAN;    ///< |A| − 1 under a fit of the other poses (mg), NaN if none
+  bool outlier = false;            ///< leave-one-out residual too large (see SessionOptions)
+  double target_angle_deg = NAN;   ///< angle of its (calibrated) direction to its target
+  Vec3 direction = Vec3::UnitZ();  ///< calibrated unit direction (uncalibrated before a fit)
+};
+
+/// The verdict on the current calibration, with its reasons in words.
+struct Verdict {
+  bool good_enough = false;
+  /// When not good enough: what fails and what to do. When good: the figures that passed.
+  std::vector<std::string> reasons;
+};
+
+/// Counters of samples seen by the session.
+struct SampleCounters {
+  std::uint64_t received = 0;  ///< samples fed
+  std::uint64_t accepted = 0;  ///< finite and in time order
+  RejectedSamples rejected;    ///< by cause
+};
+
+/// A plain copy of the session's state: what the GUI reads each frame.
+struct SessionSnapshot {
+  std::uint64_t revision = 0;  ///< increments whenever the observations change
+  CaptureMode mode = CaptureMode::kAuto;
+
+  // Captured poses and their fit.
+  std::vector<PoseReport> poses;
+  std::array<bool, kTargetCount> target_captured{};
+  std::optional<FitResult> fit;         ///< present from rank 9 on, when the fit succeeds
+  std::string no_fit_reason;            ///< why there is no fit (rank, too few poses, solver)
+  int rank = 0;                         ///< rank of the captured design (9 = all identifiable)
+  double coverage = 0.0;                ///< targets captured / 12
+  std::vector<int> targets_needed;      ///< before rank 9: uncaptured targets that reach it
+  double residual_rms_mg = NAN;         ///< RMS of |A| − 1 over the poses under the fit (mg)
+  std::optional<int> next_target;       ///< the target to take next (nullopt: all taken)
+  Vec3 next_direction = Vec3::UnitZ();  ///< where to go next (a free direction when all taken)
+  Verdict verdict;
+
+  // Live.
+  StillnessStatus stillness;     ///< state, progress 0–1, window mean and SD
+  std::string not_still_reason;  ///< "moving", "saturated", "gap in data", … ("" when still)
+  bool has_live_direction = false;
+  Vec3 live_direction = Vec3::UnitZ();  ///< unit, calibrated once there is a fit
+  bool live_calibrated = false;
+  int nearest_target = 0;          ///< of the live direction
+  double nearest_angle_deg = NAN;  ///< angle from the live direction to it (°)
+  bool within_tolerance = false;   ///< nearest_angle_deg ≤ the tolerance in use
+  double tolerance_deg = 0.0;      ///< the tolerance in use (calibrated or not)
+  std::string capture_hint;        ///< e.g. "target 4 already captured: retake to replace"
+  SampleCounters samples;
+  std::string journal_path;   ///< empty when not journaling
+  std::string journal_error;  ///< last journal write failure ("" when fine)
+};
+
+/// A calibration session. Not thread-safe: feed and read it from one thread.
+class Session {
+ public:
+  /// A session for a device (its nominal units convert the samples to g), not journaled.
+  explicit Session(const SensorIdentity& device = {}, const SessionOptions& options = {});
+  ~Session();
+  Session(Session&&) noexcept;
+  Session& operator=(Session&&) noexcept;
+
+  /// Starts journaling to a new session file (refuses an existing one: reopen() it).
+  Status startJournal(const std::string& path);
+  /// Reopens a session file: device, settings and every captured pose restored exactly;
+  /// further captures are appended to it.
+  static Result<Session> reopen(const std::string& path);
+
+  /// Feeds one raw sample. In auto mode, captures when a still hold is at a target.
+  /// Returns true when this sample caused a capture.
+  bool feed(const Sample& sample);
+  /// Feeds many samples; returns how many captures they caused.
+  int feed(std::span<const Sample> samples);
+
+  /// Manual capture of the current still run: at the nearest target when within tolerance
+  /// and not yet captured, else a free pose. Refuses when not still, or when the nearest
+  /// target is already captured (retake it first). Returns the index of the new pose.
+  Result<std::size_t> captureNow();
+  /// Adds an observation from elsewhere (a file, a test), journaled like a capture.
+  Result<std::size_t> addObservation(const Observation& observation);
+  /// Removes the last captured pose.
+  Status undo();
+  /// Removes the pose of target k so it can be taken again.
+  Status retake(int target);
+  /// Removes all poses.
+  Status clear();
+
+  void setMode(CaptureMode mode);
+
+  /// The state now (live fields refreshed on each call). Copy it for the GUI.
+  const SessionSnapshot& snapshot();
+  /// The captured observations, in capture order.
+  std::span<const Observation> observations() const { return observations_; }
+  const SensorIdentity& device() const { return device_; }
+  const SessionOptions& options() const { return options_; }
+  const StillnessDetector& detector() const { return detector_; }
+
+ private:
+  void recompute();
+  void refreshLive();
+  Status record(const char* op, const Observation* observation, int index);
+  Result<std::size_t> capture(Observation observation);
+  std::optional<int> capturedIndexOf(int target) const;
+
+  SensorIdentity device_;
+  SessionOptions options_;
+  StillnessDetector detector_;
+  std::vector<Observation> observations_;
+  std::unique_ptr<Journal> journal_;
+  SessionSnapshot snapshot_;
+  std::uint64_t received_ = 0;
+};
+
+}  // namespace icocal

@@ -1,0 +1,157 @@
+// Stillness detection on a live sample stream: a sliding window of per-axis standard
+// deviation decides "still" or "moving"; a still run that lasts the hold time becomes a
+// captured pose (an Observation). Defaults and their justification: docs/capture.md.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "core/model.hpp"
+#include "core/observation.hpp"
+#include "core/sample.hpp"
+
+namespace icocal {
+
+/// When the stream counts as still.
+struct StillnessOptions {
+  /// Length of the sliding window whose per-axis standard deviation detects motion (s).
+  double window_s = 0.5;
+  /// Per-axis standard deviation under which the window (and the run) is still (g).
+  double max_sd_g = 0.013;
+  /// How long a still run must last to be captured (s).
+  double hold_s = 2.0;
+  /// A step between timestamps longer than this is a gap in the data (s).
+  double max_gap_s = 0.2;
+  /// When a run ends because motion started, the samples of this last stretch are dropped
+  /// from it: the window notices motion only after it began (s).
+  double onset_trim_s = 0.1;
+};
+
+/// What the detector sees now.
+enum class StillState {
+  kNoData,     ///< nothing yet (or not enough for one window)
+  kMoving,     ///< the window's standard deviation is over the threshold on some axis
+  kSaturated,  ///< a saturated or out-of-range sample within the last window
+  kGap,        ///< a gap, a lost report, a NaN/Inf sample or time going backwards
+  kHolding,    ///< still, but not yet for the hold time
+  kStill,      ///< still for at least the hold time: capturable
+};
+
+/// Words for a state, for the GUI: "moving", "saturated", "gap in data", "holding", …
+std::string_view toString(StillState s);
+
+/// Samples that were not used, by cause. Counted, never fatal.
+struct RejectedSamples {
+  std::uint64_t non_finite = 0;      ///< NaN or Inf in t or an axis (dropped)
+  std::uint64_t time_backwards = 0;  ///< timestamp earlier than the previous one (dropped)
+  std::uint64_t saturated = 0;       ///< saturated flag or |v| at the range (reset the run)
+  std::uint64_t gaps = 0;            ///< sequence-gap flags and timestamp jumps (reset the run)
+
+  /// Samples dropped or that broke a run for a data fault (all four counters).
+  std::uint64_t total() const { return non_finite + time_backwards + saturated + gaps; }
+};
+
+/// The detector's state after the last sample, for the GUI's gauge.
+struct StillnessStatus {
+  StillState state = StillState::kNoData;
+  double progress = 0.0;              ///< 0–1 toward a capturable run (run length / hold time)
+  double run_s = 0.0;                 ///< length of the current still run (s)
+  Vec3 window_mean_g = Vec3::Zero();  ///< mean of the sliding window: the live reading (g)
+  Vec3 window_sd_g = Vec3::Zero();    ///< per-axis standard deviation of the window (g)
+  Vec3 last_g = Vec3::Zero();         ///< the last accepted sample (g)
+  bool has_reading = false;           ///< last_g / window_mean_g are meaningful
+  double t = 0.0;                     ///< timestamp of the last accepted sample (s)
+};
+
+/// What one sample did.
+enum class StillEvent {
+  kNone,
+  kHoldReached,  ///< the current run just reached the hold time (a capture opportunity)
+  kRunEnded,     ///< a run of at least the hold time just ended: see lastRun()
+};
+
+/// Sliding-window stillness detector. Feed samples in time order; O(1) per sample.
+class StillnessDetector {
+ public:
+  /// `units` converts samples to g (zero, sensitivity) and gives the range for saturation.
+  explicit StillnessDetector(const StillnessOptions& options = {}, const InputUnits& units = {});
+
+  /// Feeds one raw sample. NaN/Inf samples and timestamps going backwards are dropped and
+  /// counted; saturated samples and gaps end the current run (counted).
+  StillEvent push(const Sample& sample);
+
+  /// Ends the stream: a run of at least the hold time still open becomes lastRun().
+  /// Returns true when it did.
+  bool finish();
+
+  /// The current run as an observation (mean, covariance of the mean, n, span, temperature;
+  /// target kFreePose). Meaningful when status().state is kHolding or kStill.
+  Observation currentRun() const;
+  /// The run that ended at the last kRunEnded event (or finish()).
+  const Observation& lastRun() const { return last_run_; }
+
+  /// The state after the last sample.
+  const StillnessStatus& status() const { return status_; }
+  /// Rejected samples so far.
+  const RejectedSamples& rejected() const { return rejected_; }
+  /// Samples accepted (finite, in time order) so far.
+  std::uint64_t accepted() const { return accepted_; }
+
+  /// Whether the current run has already been used for a capture (set by markCaptured()).
+  bool runCaptured() const { return run_captured_; }
+  /// Marks the current run as used so the same hold is not captured twice.
+  void markCaptured() { run_captured_ = true; }
+
+  /// Forgets the window and the run (not the counters).
+  void reset();
+
+  const StillnessOptions& options() const { return options_; }
+  const InputUnits& units() const { return units_; }
+
+ private:
+  struct Entry {
+    double t;
+    Vec3 v;  // g, minus the window's reference
+  };
+  void disturb(StillState why, double t);
+  void endRun(double t_break, bool trim);
+  void windowPush(double t, const Vec3& v);
+  void windowPopOlderThan(double t_min);
+  Observation runObservation() const;
+
+  StillnessOptions options_;
+  InputUnits units_;
+  double inverse_sensitivity_ = 1.0;
+  StillnessStatus status_;
+  RejectedSamples rejected_;
+  std::uint64_t accepted_ = 0;
+  bool have_previous_ = false;
+  double previous_t_ = 0.0;
+  double disturbed_until_ = -INFINITY;  // the fault reason shows until this time
+  StillState fault_ = StillState::kNoData;
+
+  // Sliding window: ring buffer of samples and running sums relative to window_ref_.
+  std::vector<Entry> ring_;
+  std::size_t head_ = 0, size_ = 0;
+  Vec3 window_ref_ = Vec3::Zero();
+  Vec3 window_sum_ = Vec3::Zero();
+  Vec3 window_sum2_ = Vec3::Zero();
+  double window_first_t_ = 0.0;  // first sample since the window was (re)started
+  bool window_started_ = false;
+
+  // Current still run: sums relative to run_ref_ (full 3×3 for the covariance).
+  bool in_run_ = false;
+  bool hold_reported_ = false;
+  bool run_captured_ = false;
+  std::size_t run_n_ = 0;
+  Vec3 run_ref_ = Vec3::Zero();
+  Vec3 run_sum_ = Vec3::Zero();
+  Mat3 run_sum2_ = Mat3::Zero();
+  double run_t_start_ = 0.0, run_t_end_ = 0.0;
+  double run_temp_sum_ = 0.0;
+  std::size_t run_temp_n_ = 0;
+  Observation last_run_;
+};
+
+}  // namespace icocal
