@@ -9,6 +9,9 @@ add_library(icocal_device STATIC
   sim_source.cpp
   replay_source.cpp
   recorder.cpp
+  profile.cpp
+  report_parser.cpp
+  line_parser.cpp
   pending_transports.cpp
 )
 target_link_libraries(icocal_device

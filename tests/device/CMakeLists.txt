@@ -4,10 +4,13 @@ add_executable(icocal_device_tests
   test_ring_buffer.cpp
   test_sim_source.cpp
   test_replay_record.cpp
+  test_profile.cpp
+  test_parsers.cpp
 )
 target_link_libraries(icocal_device_tests PRIVATE icocal_device GTest::gtest_main icocal_warnings)
 target_compile_definitions(icocal_device_tests
-  PRIVATE ICOCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  PRIVATE ICOCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+          ICOCAL_PROFILE_DIR_FOR_TESTS="${PROJECT_SOURCE_DIR}/assets/profiles")
 gtest_discover_tests(icocal_device_tests
   TEST_FILTER "-Umockdev*"
   PROPERTIES LABELS device TIMEOUT 60
