@@ -10,7 +10,11 @@
 namespace icocal {
 namespace {
 
-constexpr double kRankTolerance = 1e-9;  // eigenvalue of M relative to the largest
+// An eigenvalue of M below this fraction of the largest counts as zero. Not machine precision:
+// poses within about a degree of the axes excite the cross-axis terms so weakly that noise
+// swamps them (λ ≈ tilt²), so they are refused as not identifying those terms. The
+// icosahedron's smallest/largest eigenvalue ratio is 0.2.
+constexpr double kRankTolerance = 1e-5;
 
 /// ∂f/∂x (9×3) of the regressor, for the gradient of d(x).
 Eigen::Matrix<double, 9, 3> regressorJacobian(const Vec3& x) {

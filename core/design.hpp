@@ -62,7 +62,8 @@ struct DesignMetrics {
 /// calibrated outputs A_i; they stand in for the unmeasurable inputs).
 DesignMetrics evaluateDesign(std::span<const Vec3> directions);
 
-/// Numerical rank of the moment matrix of the directions (relative threshold 1e-9).
+/// Rank of the moment matrix of the directions: eigenvalues below 1e-5 of the largest count as
+/// zero (poses within about a degree of the axes do not identify the cross-axis terms).
 int designRank(std::span<const Vec3> directions);
 
 /// Explains, in words a user can act on, why a set of directions cannot identify all nine

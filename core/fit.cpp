@@ -171,7 +171,7 @@ Result<Regressor> linearRegression(std::span<const Vec3> v) {
   const Eigen::LDLT<Mat9> ldlt(xtx);
   const auto d = ldlt.vectorD();
   const double largest = d.cwiseAbs().maxCoeff();
-  if (ldlt.info() != Eigen::Success || !(largest > 0) || d.minCoeff() <= 1e-12 * largest)
+  if (ldlt.info() != Eigen::Success || !(largest > 0) || d.minCoeff() <= 1e-10 * largest)
     return Error{rankError(v)};
   const Regressor beta = ldlt.solve(xty);
   if (!beta.allFinite()) return Error{"The linear regression produced non-finite values."};
@@ -329,6 +329,7 @@ Result<FitResult> fitCalibration(std::span<const Observation> observations,
     return Error{msg};
   }
 
+  if (designRank(means(usable)) < kParameterCount) return Error{rankError(means(usable))};
   auto estimate = estimateCalibration(usable, options);
   if (!estimate) return estimate.error();
   r.calibration = estimate->calibration;

@@ -1,5 +1,13 @@
-# One GoogleTest executable per folder under test.
-foreach(dir core device ui app)
+# One GoogleTest executable per folder under test; a folder's tests are built when its
+# library is.
+set(icocal_test_dirs core cli app)
+if(TARGET icocal_device)
+  list(APPEND icocal_test_dirs device)
+endif()
+if(TARGET icocal_ui)
+  list(APPEND icocal_test_dirs ui)
+endif()
+foreach(dir ${icocal_test_dirs})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

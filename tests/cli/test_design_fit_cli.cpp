@@ -1,0 +1,163 @@
+// `icocal design` and `icocal fit` as processes: output contracts and refusals.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <nlohmann/json.hpp>
+
+#include "core/design.hpp"
+
+namespace icocal {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ProcessResult {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("icocal-cli-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  ProcessResult icocal(const std::string& args) {
+    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
+    const std::string cmd = std::string(ICOCAL_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
+    ProcessResult r;
+    const int raw = std::system(cmd.c_str());
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+
+  fs::path write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+
+  fs::path dir_;
+};
+
+/// Poses of a sensor with known S and O, as counts (units per g = scale), with noise.
+std::string posesCsv(std::span<const Vec3> directions, double scale, double sigma, unsigned seed) {
+  Mat3 s;
+  s << 1.04, 0.008, -0.006, 0.008, 0.97, 0.009, -0.006, 0.009, 1.02;
+  const Vec3 o(0.12, -0.09, 0.21);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0, sigma);
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "x,y,z,label\n";
+  for (const Vec3& a : directions) {
+    const Vec3 v = (s.inverse() * a - o + Vec3(n(rng), n(rng), n(rng))) * scale;
+    csv << v(0) << "," << v(1) << "," << v(2) << ",pose\n";
+  }
+  return csv.str();
+}
+
+TEST_F(Cli, DesignJsonHasTheContractKeysAndTheorem1) {
+  const ProcessResult r = icocal("design --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["targets"].size(), 12u);
+  ASSERT_EQ(j["tilt_deg"].size(), 12u);
+  ASSERT_EQ(j["moment_inverse"].size(), 9u);
+  EXPECT_NEAR(j["moment_inverse"][6][6].get<double>(), 15.0, 1e-9);
+  EXPECT_NEAR(j["max_prediction_variance"].get<double>(), 9.0, 1e-9);
+  EXPECT_NEAR(j["g_efficiency"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(j["d_efficiency"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(j["det_moment"].get<double>(), 6.50307e-8, 1e-12);
+}
+
+TEST_F(Cli, FitJsonRecoversTheSensorFromCounts) {
+  const auto& t = icosahedronTargets();
+  const fs::path csv = write("poses.csv", posesCsv(t, 256.0, 0.0005, 1));
+  for (const char* method : {"geometric", "closed", "recursive"}) {
+    const ProcessResult r = icocal("fit --input " + csv.string() + " --scale 256 --json --method " + method);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    for (const char* key : {"S", "O", "stderr", "d_efficiency", "g_efficiency", "mse_before_g2",
+                            "mse_after_g2", "error_before_mg", "error_after_mg", "method",
+                            "iterations", "observations"})
+      EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["method"], method);
+    EXPECT_EQ(j["observations"], 12);
+    EXPECT_EQ(j["stderr"].size(), 9u);
+    EXPECT_NEAR(j["S"][0][0].get<double>(), 1.04, 0.005);
+    EXPECT_NEAR(j["S"][1][2].get<double>(), 0.009, 0.003);
+    EXPECT_NEAR(j["O"][2].get<double>(), 0.21, 0.005);
+    EXPECT_LT(j["mse_after_g2"].get<double>(), j["mse_before_g2"].get<double>() / 100);
+    EXPECT_GT(j["d_efficiency"].get<double>(), 0.99);
+  }
+}
+
+TEST_F(Cli, FitTextShowsUnitsAndUncertainty) {
+  const fs::path csv = write("poses.csv", posesCsv(icosahedronTargets(), 1.0, 0.001, 2));
+  const ProcessResult r = icocal("fit -i " + csv.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("Ox  ="), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" mg"), std::string::npos);
+  EXPECT_NE(r.out.find("±"), std::string::npos);
+  EXPECT_NE(r.out.find("D-efficiency"), std::string::npos);
+}
+
+TEST_F(Cli, SixAxisPosesAreRefusedOnStderr) {
+  const std::vector<Vec3> six = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(),
+                                 -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+  std::vector<Vec3> twelve(six);
+  twelve.insert(twelve.end(), six.begin(), six.end());
+  const fs::path csv = write("six.csv", posesCsv(twelve, 1.0, 0.001, 3));
+  const ProcessResult r = icocal("fit --input " + csv.string() + " --json");
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_NE(r.err.find("Sxy"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("tilted"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, NanRowsAreReportedWithTheirLineAndCounted) {
+  std::string text = posesCsv(icosahedronTargets(), 1.0, 0.001, 4);
+  text += "nan,0,1,bad\n";
+  const fs::path csv = write("nan.csv", text);
+  const ProcessResult r = icocal("fit --input " + csv.string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find(":14"), std::string::npos) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["rejected"], 1);
+}
+
+TEST_F(Cli, MissingFileAndBadOptionsAreRefused) {
+  ProcessResult r = icocal("fit --input " + (dir_ / "absent.csv").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("absent.csv"), std::string::npos) << r.err;
+  const fs::path csv = write("poses.csv", posesCsv(icosahedronTargets(), 1.0, 0.001, 5));
+  r = icocal("fit --input " + csv.string() + " --method magic");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("magic"), std::string::npos) << r.err;
+  r = icocal("fit --input " + csv.string() + " --scale -3");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("--scale"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace icocal
