@@ -5,6 +5,7 @@ add_library(icocal_core STATIC
   design.cpp
   fit.cpp
   recording.cpp
+  calibration_file.cpp
   simulator.cpp
   fit_json.cpp
 )

@@ -3,7 +3,9 @@ add_executable(icocal_core_tests
   test_design.cpp
   test_fit.cpp
   test_recording.cpp
+  test_calibration_file.cpp
   test_simulator.cpp
 )
 target_link_libraries(icocal_core_tests PRIVATE icocal_core GTest::gtest_main icocal_warnings)
+target_compile_definitions(icocal_core_tests PRIVATE ICOCAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 gtest_discover_tests(icocal_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
