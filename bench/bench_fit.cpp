@@ -2,6 +2,7 @@
 // Cramér–Rao bound (printed as a table after the timings). Figures: docs/core.md.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdio>
 #include <random>
 
@@ -103,6 +104,9 @@ void accuracyTable() {
     }
     std::vector<Vec3> dirs = d.directions;
     const double deff = evaluateDesign(dirs).d_efficiency;
+    std::printf("%-26s %-10s", d.name, "sqrtCRLB");
+    for (int k = 0; k < 9; ++k) std::printf(" %6.3f", 1000 * std::sqrt((*crlb)(k, k)));
+    std::printf("  (x 1e-3)\n");
     for (FitMethod m : {FitMethod::kGeometric, FitMethod::kClosedForm, FitMethod::kRecursive}) {
       FitOptions options;
       options.method = m;
