@@ -8,8 +8,9 @@
 namespace icocal::cli {
 
 void addDesignCommand(CLI::App& cli, Run& run) {
-  auto* cmd = cli.add_subcommand("design", "Show the 12 icosahedron targets and the design's "
-                                           "moment matrix, G- and D-efficiency");
+  auto* cmd = cli.add_subcommand("design",
+                                 "Show the 12 icosahedron targets and the design's "
+                                 "moment matrix, G- and D-efficiency");
   auto json = std::make_shared<bool>(false);
   cmd->add_flag("--json", *json, "Print JSON");
   cmd->callback([&run, json] {
@@ -37,14 +38,15 @@ void addDesignCommand(CLI::App& cli, Run& run) {
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
       }
-      std::printf("Icosahedron design (Ye & Su 2015, Table 2): hold the device so that gravity\n"
-                  "points along each target, in the device's own axes.\n\n");
+      std::printf(
+          "Icosahedron design (Ye & Su 2015, Table 2): hold the device so that gravity\n"
+          "points along each target, in the device's own axes.\n\n");
       std::printf("  pose      x        y        z      θx      θy      θz\n");
       for (int k = 0; k < kTargetCount; ++k) {
         const Vec3& t = targets[k];
         const Vec3 a = tiltAnglesDeg(t);
-        std::printf("  %4d  %7.4f  %7.4f  %7.4f  %5.1f°  %5.1f°  %5.1f°\n", k + 1, t(0), t(1),
-                    t(2), a(0), a(1), a(2));
+        std::printf("  %4d  %7.4f  %7.4f  %7.4f  %5.1f°  %5.1f°  %5.1f°\n", k + 1, t(0), t(1), t(2),
+                    a(0), a(1), a(2));
       }
       std::printf("\nM⁻¹ (order v1 v2 v3 v1² v2² v3² v1v2 v1v3 v2v3):\n");
       for (int i = 0; i < 9; ++i) {

@@ -100,8 +100,9 @@ int runFit(const FitArgs& args) {
 
 void addFitCommand(CLI::App& cli, Run& run) {
   auto args = std::make_shared<FitArgs>();
-  auto* cmd = cli.add_subcommand("fit", "Calibrate from averaged static poses (one per row, "
-                                        "header x,y,z)");
+  auto* cmd = cli.add_subcommand("fit",
+                                 "Calibrate from averaged static poses (one per row, "
+                                 "header x,y,z)");
   cmd->add_option("--input,-i", args->input, "CSV of poses, header x,y,z")->required();
   cmd->add_option("--scale", args->scale, "Input units per g (default 1: input in g)");
   cmd->add_option("--method", args->method, "geometric (default), closed or recursive");

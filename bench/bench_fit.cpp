@@ -26,8 +26,8 @@ Vec3 randomDirection(std::mt19937_64& rng) {
 }
 
 /// Noisy observations at the given directions (the icosahedron repeated for large counts).
-std::vector<Observation> noisyPoses(std::span<const Vec3> directions, std::size_t count, double sigma,
-                                    std::mt19937_64& rng) {
+std::vector<Observation> noisyPoses(std::span<const Vec3> directions, std::size_t count,
+                                    double sigma, std::mt19937_64& rng) {
   const Calibration truth = adxlTruth();
   const Mat3 s_inv = truth.S.inverse();
   std::normal_distribution<double> noise(0, sigma);
@@ -40,7 +40,9 @@ std::vector<Observation> noisyPoses(std::span<const Vec3> directions, std::size_
   return obs;
 }
 
-std::vector<Vec3> icosahedron() { return {icosahedronTargets().begin(), icosahedronTargets().end()}; }
+std::vector<Vec3> icosahedron() {
+  return {icosahedronTargets().begin(), icosahedronTargets().end()};
+}
 
 void BM_Estimate(benchmark::State& state, FitMethod method) {
   std::mt19937_64 rng(1);
@@ -65,9 +67,24 @@ void BM_FullFit(benchmark::State& state) {
   }
 }
 
-BENCHMARK_CAPTURE(BM_Estimate, closed, FitMethod::kClosedForm)->Arg(12)->Arg(1000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Estimate, recursive, FitMethod::kRecursive)->Arg(12)->Arg(1000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Estimate, geometric, FitMethod::kGeometric)->Arg(12)->Arg(1000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Estimate, closed, FitMethod::kClosedForm)
+    ->Arg(12)
+    ->Arg(1000)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Estimate, recursive, FitMethod::kRecursive)
+    ->Arg(12)
+    ->Arg(1000)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Estimate, geometric, FitMethod::kGeometric)
+    ->Arg(12)
+    ->Arg(1000)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FullFit)->Arg(12)->Arg(1000)->Unit(benchmark::kMicrosecond);
 
 /// RMSE / sqrt(CRLB) per parameter over seeded Monte-Carlo trials.
@@ -116,7 +133,8 @@ void accuracyTable() {
       std::normal_distribution<double> noise(0, sigma);
       for (int t = 0; t < trials; ++t) {
         std::vector<Observation> obs = stated;
-        for (Observation& o : obs) o.mean += Vec3(noise(trial_rng), noise(trial_rng), noise(trial_rng));
+        for (Observation& o : obs)
+          o.mean += Vec3(noise(trial_rng), noise(trial_rng), noise(trial_rng));
         auto e = estimateCalibration(obs, options);
         if (!e) continue;
         sq += (e->calibration.toParams() - truth.toParams()).cwiseAbs2();

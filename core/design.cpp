@@ -101,7 +101,8 @@ const std::array<Vec3, kTargetCount>& icosahedronTargets() {
 Vec3 tiltAnglesDeg(const Vec3& x) {
   const Vec3 u = x.normalized();
   Vec3 deg;
-  for (int i = 0; i < 3; ++i) deg(i) = std::acos(std::clamp(u(i), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  for (int i = 0; i < 3; ++i)
+    deg(i) = std::acos(std::clamp(u(i), -1.0, 1.0)) * 180.0 / std::numbers::pi;
   return deg;
 }
 
@@ -210,7 +211,8 @@ std::string describeRankDeficiency(std::span<const Vec3> directions) {
   // Each null direction of M is a combination of regressor terms the poses never excite;
   // name the model parameters behind those terms (linear → offset, square → sensitivity,
   // product → cross-axis).
-  static const char* kTermParameter[9] = {"Ox", "Oy", "Oz", "Sxx", "Syy", "Szz", "Sxy", "Sxz", "Syz"};
+  static const char* kTermParameter[9] = {"Ox",  "Oy",  "Oz",  "Sxx", "Syy",
+                                          "Szz", "Sxy", "Sxz", "Syz"};
   const double largest = eig.eigenvalues().cwiseAbs().maxCoeff();
   std::array<double, 9> weight{};
   for (int k = 0; k < 9; ++k) {

@@ -48,10 +48,10 @@ PredictionVarianceMaximum maxPredictionVariance(const Mat9& moment_inverse);
 /// Figures of merit of a set of (calibrated, unit) directions as a design.
 struct DesignMetrics {
   std::size_t points = 0;
-  int rank = 0;                      ///< numerical rank of M (9 when identifiable)
-  double det_moment = 0.0;           ///< det M(ξ_N)
-  double d_efficiency = 0.0;         ///< (det M(ξ_N) / det M(ξ*))^(1/9), eq. 28 with det
-  double g_efficiency = 0.0;         ///< 9 / max d; 0 when rank < 9
+  int rank = 0;               ///< numerical rank of M (9 when identifiable)
+  double det_moment = 0.0;    ///< det M(ξ_N)
+  double d_efficiency = 0.0;  ///< (det M(ξ_N) / det M(ξ*))^(1/9), eq. 28 with det
+  double g_efficiency = 0.0;  ///< 9 / max d; 0 when rank < 9
   double max_prediction_variance = INFINITY;
   Vec3 max_direction = Vec3::UnitZ();  ///< where d is largest: the best next pose
   Mat9 moment = Mat9::Zero();

@@ -18,7 +18,9 @@ Mat3 sqrtSpd(const Mat3& q) {
          eig.eigenvectors().transpose();
 }
 
-bool finite(const Observation& o) { return o.mean.allFinite() && o.covariance.allFinite(); }
+bool finite(const Observation& o) {
+  return o.mean.allFinite() && o.covariance.allFinite();
+}
 
 std::vector<Vec3> means(std::span<const Observation> obs) {
   std::vector<Vec3> v;
@@ -29,7 +31,8 @@ std::vector<Vec3> means(std::span<const Observation> obs) {
 
 std::string rankError(std::span<const Vec3> v) {
   std::string why = describeRankDeficiency(v);
-  if (why.empty()) why = "The poses do not identify all 9 parameters; add poses at the icosahedron targets.";
+  if (why.empty())
+    why = "The poses do not identify all 9 parameters; add poses at the icosahedron targets.";
   return why;
 }
 
@@ -51,7 +54,8 @@ Result<Estimate> recursiveEstimate(std::span<const Vec3> v, const FitOptions& op
     const double change =
         std::max(step->O.cwiseAbs().maxCoeff(), (step->S - Mat3::Identity()).cwiseAbs().maxCoeff());
     if (!std::isfinite(change))
-      return Error{"The recursive fit diverged (non-finite step); use --method closed or geometric."};
+      return Error{
+          "The recursive fit diverged (non-finite step); use --method closed or geometric."};
     if (change < tolerance) return Estimate{canonicalForm(T, t), it};
   }
   return Error{"The recursive fit did not converge in " + std::to_string(options.max_iterations) +
@@ -110,7 +114,8 @@ Result<int> levenbergMarquardt(Calibration& c, std::span<const Observation> obs,
   double lambda = 1e-6;
   for (int it = 1; it <= options.max_iterations; ++it) {
     const NormalEquations ne = normalEquations(c, obs, weights);
-    if (!std::isfinite(ne.cost)) return Error{"The geometric refinement diverged (non-finite cost)."};
+    if (!std::isfinite(ne.cost))
+      return Error{"The geometric refinement diverged (non-finite cost)."};
     const Params p = c.toParams();
     bool stepped = false;
     for (int tries = 0; tries < 30 && !stepped; ++tries) {
@@ -142,9 +147,12 @@ Result<int> levenbergMarquardt(Calibration& c, std::span<const Observation> obs,
 
 std::string_view toString(FitMethod m) {
   switch (m) {
-    case FitMethod::kGeometric: return "geometric";
-    case FitMethod::kClosedForm: return "closed";
-    case FitMethod::kRecursive: return "recursive";
+    case FitMethod::kGeometric:
+      return "geometric";
+    case FitMethod::kClosedForm:
+      return "closed";
+    case FitMethod::kRecursive:
+      return "recursive";
   }
   return "?";
 }
@@ -181,8 +189,9 @@ Result<Regressor> linearRegression(std::span<const Vec3> v) {
 Result<Calibration> approximateFromBeta(const Regressor& beta) {
   // Eq. 15: S_ii = sqrt(β_ii), O_i = β_i / (2 β_ii), S_ij = β_ij / (2 (S_ii + S_jj)).
   if (!(beta(3) > 0 && beta(4) > 0 && beta(5) > 0))
-    return Error{"The data do not lie on an ellipsoid (a square term of the regression is not "
-                 "positive): check that the poses were static and the units are right."};
+    return Error{
+        "The data do not lie on an ellipsoid (a square term of the regression is not "
+        "positive): check that the poses were static and the units are right."};
   Calibration c;
   for (int i = 0; i < 3; ++i) {
     c.S(i, i) = std::sqrt(beta(3 + i));
@@ -205,9 +214,10 @@ Result<Calibration> exactFromBeta(const Regressor& beta) {
   const Vec3 bp(beta(0), beta(1), beta(2));
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(qp);
   if (!(eig.eigenvalues().minCoeff() > 0))
-    return Error{"The data do not lie on an ellipsoid (the fitted quadric Q' is not positive "
-                 "definite): check that the device was still in each pose and that the input "
-                 "units are right (--scale)."};
+    return Error{
+        "The data do not lie on an ellipsoid (the fitted quadric Q' is not positive "
+        "definite): check that the device was still in each pose and that the input "
+        "units are right (--scale)."};
   Calibration c;
   c.O = 0.5 * qp.ldlt().solve(bp);
   const double s = c.O.dot(qp * c.O);
@@ -285,7 +295,8 @@ Result<Estimate> estimateCalibration(std::span<const Observation> observations,
                                      const FitOptions& options) {
   const std::vector<Vec3> v = means(observations);
   switch (options.method) {
-    case FitMethod::kRecursive: return recursiveEstimate(v, options);
+    case FitMethod::kRecursive:
+      return recursiveEstimate(v, options);
     case FitMethod::kClosedForm: {
       auto c = closedFormEstimate(v);
       if (!c) return c.error();
@@ -304,8 +315,9 @@ Result<Estimate> estimateCalibration(std::span<const Observation> observations,
         iterations += *used;
       }
       if (!(Eigen::SelfAdjointEigenSolver<Mat3>(c.S).eigenvalues().minCoeff() > 0))
-        return Error{"The geometric refinement left a scale matrix that is not positive "
-                     "definite; the poses are not consistent with an accelerometer at rest."};
+        return Error{
+            "The geometric refinement left a scale matrix that is not positive "
+            "definite; the poses are not consistent with an accelerometer at rest."};
       return Estimate{c, iterations};
     }
   }
@@ -367,8 +379,9 @@ Result<FitResult> fitCalibration(std::span<const Observation> observations,
     r.warnings.push_back(msg.str());
   }
   if (r.dof == 0)
-    r.warnings.push_back("Exactly 9 poses: the fit interpolates them, so nothing checks it. "
-                         "Capture all 12 targets.");
+    r.warnings.push_back(
+        "Exactly 9 poses: the fit interpolates them, so nothing checks it. "
+        "Capture all 12 targets.");
   return r;
 }
 

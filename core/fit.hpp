@@ -3,11 +3,11 @@
 // geometric maximum-likelihood refinement (Gauss–Newton / Levenberg–Marquardt), the default.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
-#include <optional>
 
 #include "core/design.hpp"
 #include "core/model.hpp"
@@ -41,10 +41,10 @@ struct FitResult {
   std::size_t rejected = 0;      ///< NaN/Inf rows dropped before fitting
   Mat9 covariance = Mat9::Zero();
   Params standard_errors = Params::Zero();
-  double mse_before_g2 = 0.0;    ///< mean((|V| − 1)²)
-  double mse_after_g2 = 0.0;     ///< mean((|A| − 1)²)
-  double error_before_mg = 0.0;  ///< mean |(|V| − 1)| · 1000
-  double error_after_mg = 0.0;   ///< mean |(|A| − 1)| · 1000
+  double mse_before_g2 = 0.0;       ///< mean((|V| − 1)²)
+  double mse_after_g2 = 0.0;        ///< mean((|A| − 1)²)
+  double error_before_mg = 0.0;     ///< mean |(|V| − 1)| · 1000
+  double error_after_mg = 0.0;      ///< mean |(|A| − 1)| · 1000
   std::vector<double> residuals_g;  ///< |A_i| − 1 per used observation
   /// Weighted residual sum of squares Σ r_i² / var(r_i) and its degrees of freedom N − 9.
   double chi2 = 0.0;
@@ -53,7 +53,7 @@ struct FitResult {
   /// own noise predicts (a tilt during a hold, a bad noise figure), the uncertainty grows
   /// with the scatter instead of staying optimistic.
   double covariance_scale = 1.0;
-  DesignMetrics design;          ///< posterior design metrics from calibrated directions
+  DesignMetrics design;               ///< posterior design metrics from calibrated directions
   std::vector<std::string> warnings;  ///< things the user should check, in words
 };
 

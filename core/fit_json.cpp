@@ -8,7 +8,9 @@ nlohmann::json toJson(const Mat3& m) {
   return rows;
 }
 
-nlohmann::json toJson(const Vec3& v) { return {v(0), v(1), v(2)}; }
+nlohmann::json toJson(const Vec3& v) {
+  return {v(0), v(1), v(2)};
+}
 
 nlohmann::json fitResultToJson(const FitResult& fit) {
   nlohmann::json j;

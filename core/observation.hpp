@@ -16,10 +16,10 @@ struct Observation {
   Vec3 mean = Vec3::Zero();
   Mat3 covariance = Mat3::Zero();  ///< covariance of the mean = sample covariance / n
   std::size_t samples = 1;
-  double t_start = 0.0;            ///< s
-  double t_end = 0.0;              ///< s
-  double temperature = NAN;        ///< °C, NaN when unknown
-  int target = kFreePose;          ///< index 0..11 into the icosahedron targets, or kFreePose
+  double t_start = 0.0;      ///< s
+  double t_end = 0.0;        ///< s
+  double temperature = NAN;  ///< °C, NaN when unknown
+  int target = kFreePose;    ///< index 0..11 into the icosahedron targets, or kFreePose
 };
 
 }  // namespace icocal

@@ -33,9 +33,9 @@ struct Sample {
 
 /// How input units map to g: v = (counts - zero) / sensitivity, per axis.
 struct InputUnits {
-  double sensitivity = 1.0;     ///< units per g (ADXL345: 256 LSB/g)
-  Vec3 zero = Vec3::Zero();     ///< nominal zero-g reading, in units (16-bit ADC: 32768)
-  double range_g = INFINITY;    ///< full-scale range in g; |v| at or beyond it is saturated
+  double sensitivity = 1.0;   ///< units per g (ADXL345: 256 LSB/g)
+  Vec3 zero = Vec3::Zero();   ///< nominal zero-g reading, in units (16-bit ADC: 32768)
+  double range_g = INFINITY;  ///< full-scale range in g; |v| at or beyond it is saturated
 
   /// Uncalibrated acceleration V in g of a sample.
   Vec3 toG(const Sample& s) const {

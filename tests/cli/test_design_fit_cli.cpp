@@ -42,7 +42,8 @@ class Cli : public ::testing::Test {
 
   ProcessResult icocal(const std::string& args) {
     const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = std::string(ICOCAL_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
+    const std::string cmd =
+        std::string(ICOCAL_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
     ProcessResult r;
     const int raw = std::system(cmd.c_str());
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -95,12 +96,13 @@ TEST_F(Cli, FitJsonRecoversTheSensorFromCounts) {
   const auto& t = icosahedronTargets();
   const fs::path csv = write("poses.csv", posesCsv(t, 256.0, 0.0005, 1));
   for (const char* method : {"geometric", "closed", "recursive"}) {
-    const ProcessResult r = icocal("fit --input " + csv.string() + " --scale 256 --json --method " + method);
+    const ProcessResult r =
+        icocal("fit --input " + csv.string() + " --scale 256 --json --method " + method);
     ASSERT_EQ(r.status, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
-    for (const char* key : {"S", "O", "stderr", "d_efficiency", "g_efficiency", "mse_before_g2",
-                            "mse_after_g2", "error_before_mg", "error_after_mg", "method",
-                            "iterations", "observations"})
+    for (const char* key :
+         {"S", "O", "stderr", "d_efficiency", "g_efficiency", "mse_before_g2", "mse_after_g2",
+          "error_before_mg", "error_after_mg", "method", "iterations", "observations"})
       EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_EQ(j["method"], method);
     EXPECT_EQ(j["observations"], 12);
@@ -124,8 +126,8 @@ TEST_F(Cli, FitTextShowsUnitsAndUncertainty) {
 }
 
 TEST_F(Cli, SixAxisPosesAreRefusedOnStderr) {
-  const std::vector<Vec3> six = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(),
-                                 -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+  const std::vector<Vec3> six = {Vec3::UnitX(),  -Vec3::UnitX(), Vec3::UnitY(),
+                                 -Vec3::UnitY(), Vec3::UnitZ(),  -Vec3::UnitZ()};
   std::vector<Vec3> twelve(six);
   twelve.insert(twelve.end(), six.begin(), six.end());
   const fs::path csv = write("six.csv", posesCsv(twelve, 1.0, 0.001, 3));

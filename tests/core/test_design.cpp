@@ -74,7 +74,8 @@ TEST(Icosahedron, IsGOptimalTheorem1) {
   for (int i = 0; i < 200; ++i) {
     const Vec3 x(n(rng), n(rng), n(rng));
     const double r2 = x.squaredNorm();
-    EXPECT_NEAR(predictionVariance(x, m.moment_inverse), 3 * r2 + 6 * r2 * r2, 1e-9 * (1 + r2 * r2));
+    EXPECT_NEAR(predictionVariance(x, m.moment_inverse), 3 * r2 + 6 * r2 * r2,
+                1e-9 * (1 + r2 * r2));
   }
 }
 
@@ -101,7 +102,8 @@ TEST(Design, PerturbedDesignLosesEfficiency) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> n(0, 0.15);
   std::vector<Vec3> tilted;
-  for (const Vec3& x : icosahedron()) tilted.push_back((x + Vec3(n(rng), n(rng), n(rng))).normalized());
+  for (const Vec3& x : icosahedron())
+    tilted.push_back((x + Vec3(n(rng), n(rng), n(rng))).normalized());
   const DesignMetrics m = evaluateDesign(tilted);
   EXPECT_LT(m.d_efficiency, 1.0);
   EXPECT_GT(m.d_efficiency, 0.5);
@@ -125,12 +127,13 @@ TEST(Design, MaximumIsFoundBetweenGridPointsNotOnlyAtTargets) {
     }
   EXPECT_GE(m.max_prediction_variance, brute - 1e-9);
   EXPECT_NEAR(m.max_prediction_variance, brute, 1e-3 * brute);
-  EXPECT_NEAR(predictionVariance(m.max_direction, m.moment_inverse), m.max_prediction_variance, 1e-12);
+  EXPECT_NEAR(predictionVariance(m.max_direction, m.moment_inverse), m.max_prediction_variance,
+              1e-12);
 }
 
 TEST(Design, SixAxisPosesAreRefusedNamingCrossAxisTerms) {
-  const std::vector<Vec3> six = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(),
-                                 -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+  const std::vector<Vec3> six = {Vec3::UnitX(),  -Vec3::UnitX(), Vec3::UnitY(),
+                                 -Vec3::UnitY(), Vec3::UnitZ(),  -Vec3::UnitZ()};
   std::vector<Vec3> twelve = six;  // repeated: still no cross terms
   twelve.insert(twelve.end(), six.begin(), six.end());
   EXPECT_EQ(designRank(twelve), 6);
@@ -139,7 +142,8 @@ TEST(Design, SixAxisPosesAreRefusedNamingCrossAxisTerms) {
   EXPECT_EQ(m.g_efficiency, 0.0);
   const std::string why = describeRankDeficiency(twelve);
   EXPECT_NE(why.find("6 of the 9"), std::string::npos) << why;
-  for (const char* name : {"Sxy", "Sxz", "Syz"}) EXPECT_NE(why.find(name), std::string::npos) << why;
+  for (const char* name : {"Sxy", "Sxz", "Syz"})
+    EXPECT_NE(why.find(name), std::string::npos) << why;
   EXPECT_EQ(why.find("Sxx"), std::string::npos) << why;
   EXPECT_NE(why.find("tilted"), std::string::npos) << why;
 }
@@ -155,7 +159,8 @@ TEST(Design, HorizontalPosesLeaveZTermsUndetermined) {
   std::vector<Vec3> ring;
   for (int i = 0; i < 12; ++i) ring.emplace_back(std::cos(i * 0.5), std::sin(i * 0.5), 0.0);
   const std::string why = describeRankDeficiency(ring);
-  for (const char* name : {"Oz", "Szz", "Sxz", "Syz"}) EXPECT_NE(why.find(name), std::string::npos) << why;
+  for (const char* name : {"Oz", "Szz", "Sxz", "Syz"})
+    EXPECT_NE(why.find(name), std::string::npos) << why;
   EXPECT_EQ(why.find("Sxy"), std::string::npos) << why;
 }
 
@@ -185,7 +190,8 @@ TEST(NextPose, AfterRankNineLargestPredictionVariance) {
   std::vector<Vec3> with_best = taken, with_other = taken;
   with_best.push_back(t[*next.target]);
   with_other.push_back(t[*next.target == 7 ? 11 : 7]);
-  EXPECT_GE(evaluateDesign(with_best).det_moment, evaluateDesign(with_other).det_moment * (1 - 1e-12));
+  EXPECT_GE(evaluateDesign(with_best).det_moment,
+            evaluateDesign(with_other).det_moment * (1 - 1e-12));
 }
 
 TEST(NextPose, AllCapturedGivesNoTargetButAFreeDirection) {

@@ -20,7 +20,9 @@ Calibration adxlTruth() {
 }
 
 /// V for a true gravity direction a: a = S (V + O) ⇒ V = S⁻¹ a − O.
-Vec3 reading(const Calibration& truth, const Vec3& a) { return truth.S.inverse() * a - truth.O; }
+Vec3 reading(const Calibration& truth, const Vec3& a) {
+  return truth.S.inverse() * a - truth.O;
+}
 
 std::vector<Observation> exactPoses(const Calibration& truth, std::span<const Vec3> directions) {
   std::vector<Observation> obs;
@@ -38,7 +40,8 @@ std::vector<Vec3> tiltedIcosahedron() {
   std::vector<Vec3> d;
   std::mt19937_64 rng(5);
   std::normal_distribution<double> n(0, 0.05);
-  for (const Vec3& t : icosahedronTargets()) d.push_back((t + Vec3(n(rng), n(rng), n(rng))).normalized());
+  for (const Vec3& t : icosahedronTargets())
+    d.push_back((t + Vec3(n(rng), n(rng), n(rng))).normalized());
   return d;
 }
 
@@ -145,8 +148,8 @@ TEST(Fit, AnalyticJacobianMatchesCentralDifferences) {
 }
 
 TEST(Fit, SixAxisAlignedPosesAreRefusedWithTheReason) {
-  const std::vector<Vec3> six = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(),
-                                 -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+  const std::vector<Vec3> six = {Vec3::UnitX(),  -Vec3::UnitX(), Vec3::UnitY(),
+                                 -Vec3::UnitY(), Vec3::UnitZ(),  -Vec3::UnitZ()};
   std::vector<Vec3> many(six);
   many.insert(many.end(), six.begin(), six.end());
   for (FitMethod m : {FitMethod::kGeometric, FitMethod::kClosedForm, FitMethod::kRecursive}) {
@@ -228,7 +231,8 @@ struct MonteCarlo {
   Params mean_stderr_over_crlb;
 };
 
-MonteCarlo monteCarlo(std::span<const Vec3> directions, double sigma, int trials, std::uint64_t seed) {
+MonteCarlo monteCarlo(std::span<const Vec3> directions, double sigma, int trials,
+                      std::uint64_t seed) {
   const Calibration truth = adxlTruth();
   std::vector<Observation> clean = exactPoses(truth, directions);
   for (Observation& o : clean) o.covariance = Mat3::Identity() * sigma * sigma;
