@@ -8,3 +8,9 @@ target_link_libraries(icocal PRIVATE icocal_core CLI11::CLI11 icocal_warnings)
 if(ICOCAL_BUILD_DEVICES)
   target_compile_definitions(icocal PRIVATE ICOCAL_WITH_DEVICES=1)
 endif()
+
+# `icocal-app`, the guided calibration desktop app.
+if(TARGET icocal_ui)
+  add_executable(icocal-app icocal_app.cpp)
+  target_link_libraries(icocal-app PRIVATE icocal_ui CLI11::CLI11 icocal_warnings)
+endif()

@@ -1,0 +1,17 @@
+#version 330 core
+// The wearable's body mesh, placed by a model matrix (its orientation from gravity).
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+
+uniform mat4 u_model;
+uniform mat4 u_view_projection;
+
+out vec3 v_normal;
+out vec3 v_position;
+
+void main() {
+  vec4 world = u_model * vec4(a_position, 1.0);
+  v_position = world.xyz;
+  v_normal = mat3(u_model) * a_normal;
+  gl_Position = u_view_projection * world;
+}

@@ -1,0 +1,66 @@
+# icocal_ui: the desktop app's renderer (OpenGL 3.3 core), views and panels (Dear ImGui 1.86).
+# Shaders are GLSL files in shaders/, embedded at build time with the body mesh from assets/.
+find_package(OpenGL REQUIRED)
+pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
+find_package(glm REQUIRED)
+
+# Debian's libimgui-dev: the library with its GLFW and OpenGL3 backends, and stb.
+find_path(IMGUI_INCLUDE_DIR imgui.h PATH_SUFFIXES imgui REQUIRED)
+find_library(IMGUI_LIBRARY imgui REQUIRED)
+find_library(STB_LIBRARY stb REQUIRED)
+find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+add_library(icocal_imgui INTERFACE)
+target_include_directories(icocal_imgui SYSTEM INTERFACE ${IMGUI_INCLUDE_DIR} ${STB_INCLUDE_DIR}
+                                                         ${IMGUI_INCLUDE_DIR}/backends)
+target_link_libraries(icocal_imgui INTERFACE ${IMGUI_LIBRARY} ${STB_LIBRARY} ${CMAKE_DL_LIBS})
+
+set(ICOCAL_EMBEDDED_FILES
+  shaders/sphere.vert
+  shaders/sphere.frag
+  shaders/line.vert
+  shaders/line.frag
+  shaders/body.vert
+  shaders/body.frag
+  assets/meshes/wearable.obj
+)
+set(embedded_sources "")
+foreach(f IN LISTS ICOCAL_EMBEDDED_FILES)
+  list(APPEND embedded_sources ${PROJECT_SOURCE_DIR}/${f})
+endforeach()
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
+          -DROOT=${PROJECT_SOURCE_DIR} "-DFILES=${ICOCAL_EMBEDDED_FILES}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+  DEPENDS ${embedded_sources} ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+  COMMENT "Embedding shaders and meshes"
+  VERBATIM)
+
+add_library(icocal_ui STATIC
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
+  camera.cpp
+  colour_scale.cpp
+  geometry.cpp
+  heat_map.cpp
+  shader.cpp
+  gl_renderer.cpp
+  settings.cpp
+  shortcuts.cpp
+  frame_stats.cpp
+  layout.cpp
+  theme.cpp
+  input.cpp
+  capture_controller.cpp
+  menu_bar.cpp
+  sphere_view.cpp
+  panels.cpp
+  app.cpp
+)
+target_include_directories(icocal_ui PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(icocal_ui
+  PUBLIC icocal_core glm::glm icocal_imgui
+  PRIVATE icocal_warnings PkgConfig::GLFW3 OpenGL::GL Threads::Threads)
+if(TARGET icocal_device)
+  target_link_libraries(icocal_ui PUBLIC icocal_device)
+  target_compile_definitions(icocal_ui PUBLIC ICOCAL_UI_WITH_DEVICES=1)
+endif()

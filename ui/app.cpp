@@ -1,0 +1,345 @@
+#include "ui/app.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+#include <stb_image_write.h>
+
+#include "ui/app_state.hpp"
+#include "ui/capture_controller.hpp"
+#include "ui/embedded.hpp"
+#include "ui/frame_stats.hpp"
+#include "ui/gl.hpp"
+#include "ui/gl_renderer.hpp"
+#include "ui/input.hpp"
+#include "ui/panels.hpp"
+#include "ui/theme.hpp"
+
+namespace icocal::ui {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Set by GLFW callbacks: something happened that may change the picture.
+struct InputFlag {
+  bool changed = true;
+};
+
+void markChanged(GLFWwindow* w) {
+  if (auto* flag = static_cast<InputFlag*>(glfwGetWindowUserPointer(w))) flag->changed = true;
+}
+
+void installChangeCallbacks(GLFWwindow* w) {
+  // Installed before ImGui's, which chain to them.
+  glfwSetCursorPosCallback(w, [](GLFWwindow* win, double, double) { markChanged(win); });
+  glfwSetMouseButtonCallback(w, [](GLFWwindow* win, int, int, int) { markChanged(win); });
+  glfwSetScrollCallback(w, [](GLFWwindow* win, double, double) { markChanged(win); });
+  glfwSetKeyCallback(w, [](GLFWwindow* win, int, int, int, int) { markChanged(win); });
+  glfwSetCharCallback(w, [](GLFWwindow* win, unsigned int) { markChanged(win); });
+  glfwSetWindowFocusCallback(w, [](GLFWwindow* win, int) { markChanged(win); });
+  glfwSetCursorEnterCallback(w, [](GLFWwindow* win, int) { markChanged(win); });
+  glfwSetFramebufferSizeCallback(w, [](GLFWwindow* win, int, int) { markChanged(win); });
+  glfwSetWindowRefreshCallback(w, [](GLFWwindow* win) { markChanged(win); });
+}
+
+double processCpuSeconds() {
+  std::FILE* f = std::fopen("/proc/self/stat", "r");
+  if (!f) return 0.0;
+  char buffer[1024];
+  const std::size_t n = std::fread(buffer, 1, sizeof buffer - 1, f);
+  std::fclose(f);
+  buffer[n] = '\0';
+  // Fields after the command name (which is in parentheses): utime is field 14, stime 15.
+  const char* p = std::strrchr(buffer, ')');
+  if (!p) return 0.0;
+  unsigned long utime = 0, stime = 0;
+  if (std::sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu", &utime, &stime) !=
+      2)
+    return 0.0;
+  return static_cast<double>(utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+Status writeScreenshot(const std::string& path, int width, int height) {
+  std::vector<unsigned char> pixels(static_cast<std::size_t>(width) * height * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+  for (std::size_t i = 3; i < pixels.size(); i += 4) pixels[i] = 255;
+  stbi_flip_vertically_on_write(1);
+  if (stbi_write_png(path.c_str(), width, height, 4, pixels.data(), width * 4) == 0)
+    return Error{"cannot write screenshot " + path + ": check that the directory exists"};
+  return Ok{};
+}
+
+class App {
+ public:
+  explicit App(const AppOptions& options) : options_(options) {}
+  ~App();
+  int run();
+
+ private:
+  Status initialiseWindow();
+  void loadSettings();
+  void saveSettingsIfNeeded();
+  bool waitForEvents();
+  void frame();
+  std::optional<int> finishFrame(Clock::time_point frame_start);
+  bool idleReportDue();
+  bool headless() const { return !options_.screenshot_path.empty() || options_.bench_frames > 0; }
+
+  AppOptions options_;
+  GLFWwindow* window_ = nullptr;
+  bool imgui_ready_ = false;
+  InputFlag input_;
+  std::unique_ptr<GlRenderer> renderer_;
+  std::vector<std::unique_ptr<Panel>> panels_;
+  AppState state_;
+  std::unique_ptr<CaptureController> capture_;
+  std::string settings_path_;
+  Clock::time_point start_ = Clock::now();
+  Clock::time_point next_frame_ = Clock::now();
+  int settle_frames_ = 3;
+  int frames_ = 0;
+  FrameStats stats_;
+  double idle_cpu_start_ = -1.0;
+  Clock::time_point idle_start_;
+  int idle_frames_start_ = 0;
+};
+
+App::~App() {
+  panels_.clear();
+  capture_.reset();
+  renderer_.reset();
+  if (imgui_ready_) {
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+  }
+  if (window_) glfwDestroyWindow(window_);
+  glfwTerminate();
+}
+
+void App::loadSettings() {
+  if (options_.ephemeral) return;
+  const std::string dir = options_.config_dir.empty() ? configDirectory() : options_.config_dir;
+  settings_path_ = dir + "/settings.json";
+  auto loaded = icocal::ui::loadSettings(settings_path_);
+  if (loaded) {
+    state_.settings = *loaded;
+  } else {
+    std::fprintf(stderr, "icocal-app: %s\n", loaded.error().message.c_str());
+    state_.notice = loaded.error().message;
+  }
+}
+
+void App::saveSettingsIfNeeded() {
+  if (settings_path_.empty() || window_ == nullptr) return;
+  Settings& s = state_.settings;
+  glfwGetWindowSize(window_, &s.window_width, &s.window_height);
+  glfwGetWindowPos(window_, &s.window_x, &s.window_y);
+  if (auto st = saveSettings(s, settings_path_); !st)
+    std::fprintf(stderr, "icocal-app: %s\n", st.error().message.c_str());
+}
+
+Status App::initialiseWindow() {
+  glfwSetErrorCallback([](int code, const char* text) {
+    std::fprintf(stderr, "icocal-app: GLFW error %d: %s\n", code, text);
+  });
+  if (!glfwInit())
+    return Error{"cannot open a window: no display (set DISPLAY, or run under xvfb-run)"};
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GL_TRUE);
+  glfwWindowHint(GLFW_SCALE_TO_MONITOR, GLFW_TRUE);
+  int width = state_.settings.window_width, height = state_.settings.window_height;
+  if (headless()) {
+    width = options_.width;
+    height = options_.height;
+    glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
+    glfwWindowHint(GLFW_SCALE_TO_MONITOR, GLFW_FALSE);
+  }
+  window_ = glfwCreateWindow(width, height, "icocal \xe2\x80\x94 accelerometer calibration",
+                             nullptr, nullptr);
+  if (!window_) return Error{"cannot create an OpenGL 3.3 core window: the driver lacks GL 3.3"};
+  if (!headless() && state_.settings.window_x >= 0 && state_.settings.window_y >= 0)
+    glfwSetWindowPos(window_, state_.settings.window_x, state_.settings.window_y);
+  glfwMakeContextCurrent(window_);
+  glfwSwapInterval(headless() ? 0 : 1);
+  glfwSetWindowUserPointer(window_, &input_);
+  installChangeCallbacks(window_);
+
+  float xscale = 1.0f, yscale = 1.0f;
+  glfwGetWindowContentScale(window_, &xscale, &yscale);
+  state_.scale =
+      state_.settings.ui_scale > 0.0f ? state_.settings.ui_scale : std::max(xscale, 1.0f);
+  if (headless()) state_.scale = 1.0f;
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // the layout lives in settings.json
+  applyTheme(state_.scale);
+  loadFonts(state_.scale);
+  ImGui_ImplGlfw_InitForOpenGL(window_, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  imgui_ready_ = true;
+
+  ShaderSources sources{options_.shader_dir};
+  const auto mesh_text = embeddedFile("assets/meshes/wearable.obj");
+  if (!mesh_text) return Error{"the body mesh is not embedded: rebuild icocal_ui"};
+  auto mesh = parseObj(*mesh_text);
+  if (!mesh) return Error{"assets/meshes/wearable.obj: " + mesh.error().message};
+  auto renderer = GlRenderer::create(sources, *mesh, 4);
+  if (!renderer) return renderer.error();
+  renderer_ = std::move(*renderer);
+  panels_ = makePanels(*renderer_);
+  return Ok{};
+}
+
+bool App::waitForEvents() {
+  // Idle when nothing changes: block until input arrives (waking every 2 s to look for newly
+  // plugged devices); while streaming or animating, wake at ~60 frames a second. A few frames
+  // are drawn after each change so ImGui settles (hover, popups).
+  if (headless()) {
+    glfwPollEvents();
+    return true;
+  }
+  const bool busy = input_.changed || state_.animating || capture_->streaming();
+  if (busy) {
+    const double wait = std::chrono::duration<double>(next_frame_ - Clock::now()).count();
+    if (wait > 0)
+      glfwWaitEventsTimeout(wait);
+    else
+      glfwPollEvents();
+    next_frame_ = Clock::now() + std::chrono::microseconds(16667);
+    settle_frames_ = 3;
+    return true;
+  }
+  if (settle_frames_ > 0) {
+    --settle_frames_;
+    glfwPollEvents();
+    return true;
+  }
+  if (idleReportDue()) state_.quit = true;
+  glfwWaitEventsTimeout(options_.idle_report_s > 0 ? 0.25 : 2.0);
+  const bool changed = input_.changed || capture_->poll(state_);
+  if (changed) settle_frames_ = 3;
+  return changed;
+}
+
+void App::frame() {
+  input_.changed = false;
+  state_.animating = false;
+  state_.time_s = std::chrono::duration<double>(Clock::now() - start_).count();
+  capture_->update(state_);
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui_ImplGlfw_NewFrame();
+  ImGui::NewFrame();
+  collectShortcuts(state_);
+  const ImGuiIO& io = ImGui::GetIO();
+  state_.layout = computeLayout(io.DisplaySize.x, io.DisplaySize.y, ImGui::GetFrameHeight(),
+                                state_.scale, state_.settings);
+  for (auto& panel : panels_) panel->draw(state_);
+  capture_->apply(state_);
+  ImGui::Render();
+  int fb_w = 0, fb_h = 0;
+  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+  glViewport(0, 0, fb_w, fb_h);
+  glClearColor(kWindowBackground[0], kWindowBackground[1], kWindowBackground[2], 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+}
+
+std::optional<int> App::finishFrame(Clock::time_point frame_start) {
+  ++frames_;
+  if (options_.bench_frames > 0) {
+    glFinish();
+    stats_.add(std::chrono::duration<double, std::milli>(Clock::now() - frame_start).count());
+    if (frames_ >= options_.bench_frames) {
+      std::printf("bench %dx%d, %s: %s\n", options_.width, options_.height,
+                  reinterpret_cast<const char*>(glGetString(GL_RENDERER)),
+                  stats_.summary().c_str());
+      return 0;
+    }
+  }
+  if (!options_.screenshot_path.empty()) {
+    const bool done =
+        options_.frames > 0 ? frames_ >= options_.frames : capture_->demoFinished() && frames_ > 3;
+    if (done || frames_ > 200000) {
+      int w = 0, h = 0;
+      glfwGetFramebufferSize(window_, &w, &h);
+      if (auto st = writeScreenshot(options_.screenshot_path, w, h); !st) {
+        std::fprintf(stderr, "icocal-app: %s\n", st.error().message.c_str());
+        return 1;
+      }
+      std::printf("screenshot %s (%dx%d, %d frames)\n", options_.screenshot_path.c_str(), w, h,
+                  frames_);
+      return 0;
+    }
+  }
+  return std::nullopt;
+}
+
+bool App::idleReportDue() {
+  // --idle-report S: once the app has settled and nothing streams, measure the process's CPU
+  // time over S seconds of idling from /proc/self/stat.
+  if (options_.idle_report_s <= 0) return false;
+  if (idle_cpu_start_ < 0) {
+    idle_cpu_start_ = processCpuSeconds();
+    idle_start_ = Clock::now();
+    idle_frames_start_ = frames_;
+    return false;
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - idle_start_).count();
+  if (wall < options_.idle_report_s) return false;
+  const double cpu = processCpuSeconds() - idle_cpu_start_;
+  std::printf("idle %.1f s: cpu %.3f s (%.2f %% of one core), %d frames drawn\n", wall, cpu,
+              100.0 * cpu / wall, frames_ - idle_frames_start_);
+  return true;
+}
+
+int App::run() {
+  loadSettings();
+  if (auto st = initialiseWindow(); !st) {
+    std::fprintf(stderr, "icocal-app: %s\n", st.error().message.c_str());
+    return 1;
+  }
+  capture_ = std::make_unique<CaptureController>(options_, state_);
+  if (auto st = capture_->start(state_); !st) {
+    std::fprintf(stderr, "icocal-app: %s\n", st.error().message.c_str());
+    if (headless()) return 1;
+  }
+  while (!glfwWindowShouldClose(window_) && !state_.quit) {
+    if (!waitForEvents()) continue;  // idles here while nothing changes
+    const auto t0 = Clock::now();
+    frame();
+    if (auto exit_status = finishFrame(t0)) return *exit_status;  // headless modes
+    glfwSwapBuffers(window_);
+  }
+  saveSettingsIfNeeded();
+  return 0;
+}
+
+}  // namespace
+
+int runApp(const AppOptions& options) {
+  App app(options);
+  return app.run();
+}
+
+}  // namespace icocal::ui

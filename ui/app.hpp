@@ -1,0 +1,28 @@
+// The desktop app: a GLFW window with an OpenGL 3.3 core context, Dear ImGui panels, and the
+// headless modes the tests and docs use (--screenshot, --bench-frames).
+#pragma once
+
+#include <string>
+
+namespace icocal::ui {
+
+/// How the app is run (from icocal-app's command line).
+struct AppOptions {
+  std::string source = "";      ///< source spec to open at start; empty: the last used / sim
+  std::string screenshot_path;  ///< non-empty: render, write this PNG, exit
+  int width = 1280;             ///< window size (px) for --screenshot/--bench-frames
+  int height = 800;
+  int frames = 0;              ///< frames to run before the screenshot; 0: automatic
+  bool demo_tour = false;      ///< simulator tours the 12 targets, fast-forwarded
+  int bench_frames = 0;        ///< non-zero: run this many frames, print statistics, exit
+  std::string shader_dir;      ///< read shaders from here instead of the embedded copies
+  std::string config_dir;      ///< settings directory; empty: XDG config directory
+  bool ephemeral = false;      ///< neither read nor write settings (tests, screenshots)
+  std::string journal;         ///< session journal to reopen (or create)
+  double idle_report_s = 0.0;  ///< >0: idle that long with nothing changing, print CPU use, exit
+};
+
+/// Runs the app; returns the process exit status (0 on success, 1 with a message on stderr).
+int runApp(const AppOptions& options);
+
+}  // namespace icocal::ui

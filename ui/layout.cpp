@@ -1,0 +1,39 @@
+#include "ui/layout.hpp"
+
+#include <algorithm>
+
+namespace icocal::ui {
+
+Layout computeLayout(float width, float height, float menu_height, float scale, const Settings& s) {
+  Layout l;
+  const float gap = 6.0f * scale;
+  l.menu_bar = {0, 0, width, menu_height};
+  const float top = menu_height + gap;
+  const float body_h = std::max(height - top - gap, 100.0f);
+  // Side columns shrink together when the window is narrow, keeping the centre ≥ 40 %.
+  float left = s.left_column * scale, right = s.right_column * scale;
+  const float max_sides = 0.6f * width;
+  if (left + right > max_sides) {
+    const float k = max_sides / (left + right);
+    left *= k;
+    right *= k;
+  }
+  const float centre_x = gap + left + gap;
+  const float centre_w = std::max(width - left - right - 4 * gap, 100.0f);
+  const float right_x = centre_x + centre_w + gap;
+
+  const float device_h = std::min(270.0f * scale, body_h * 0.42f);
+  l.device_panel = {gap, top, left, device_h};
+  l.capture_panel = {gap, top + device_h + gap, left, body_h - device_h - gap};
+
+  const float view_h = std::clamp(s.device_view_height, 0.15f, 0.6f) * body_h;
+  l.sphere_view = {centre_x, top, centre_w, body_h - view_h - gap};
+  l.device_view = {centre_x, top + body_h - view_h, centre_w, view_h};
+
+  const float results_h = body_h * 0.64f;
+  l.results_panel = {right_x, top, right, results_h};
+  l.export_panel = {right_x, top + results_h + gap, right, body_h - results_h - gap};
+  return l;
+}
+
+}  // namespace icocal::ui

@@ -1,0 +1,24 @@
+// What the sphere and device views show, as plain data computed from the session snapshot
+// and the live stream each frame (so the views hold no capture logic of their own).
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "core/design.hpp"
+#include "ui/colour_scale.hpp"
+
+namespace icocal::ui {
+
+/// The picture the sphere view draws.
+struct SphereModel {
+  std::array<TargetState, kTargetCount> targets{};  ///< pending by default
+  std::vector<Vec3> observations;  ///< captured poses, unit directions (as measured)
+  std::vector<Vec3> design;        ///< directions the heat map uses (calibrated once fitted)
+  std::optional<Vec3> live;        ///< live gravity direction (unit), when streaming
+  std::vector<Vec3> trail;         ///< recent live directions, oldest first
+  std::optional<int> next_target;  ///< the target to go to next
+};
+
+}  // namespace icocal::ui

@@ -1,0 +1,237 @@
+// The sphere of gravity directions: heat map (3D pass), then numbered target markers,
+// observation dots, the live direction with its trail and the guide arc (2D overlays
+// placed with the same OrbitCamera::project the GUI test uses), and the legend.
+#include <cmath>
+#include <cstdio>
+
+#include <imgui.h>
+
+#include "ui/app_state.hpp"
+#include "ui/geometry.hpp"
+#include "ui/panels.hpp"
+#include "ui/renderer.hpp"
+#include "ui/sphere_view_style.hpp"
+
+namespace icocal::ui {
+
+namespace {
+
+ImU32 colour(const Rgb& c, float alpha = 1.0f) {
+  return packColour(c, alpha);
+}
+
+class SphereView final : public Panel {
+ public:
+  explicit SphereView(Renderer& renderer) : renderer_(renderer) {}
+  const char* title() const override { return "Sphere of gravity directions"; }
+
+  void draw(AppState& state) override {
+    const Rect& r = state.layout.sphere_view;
+    ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
+    ImGui::SetNextWindowSize(ImVec2(r.w, r.h));
+    ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+    const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                   ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoScrollbar |
+                                   ImGuiWindowFlags_NoScrollWithMouse |
+                                   ImGuiWindowFlags_NoBringToFrontOnFocus;
+    if (ImGui::Begin(title(), nullptr, flags)) drawContents(state);
+    ImGui::End();
+    ImGui::PopStyleVar();
+  }
+
+ private:
+  void drawContents(AppState& state) {
+    const ImVec2 origin = ImGui::GetCursorScreenPos();
+    const ImVec2 size = ImGui::GetContentRegionAvail();
+    if (size.x < 16 || size.y < 16) return;
+    OrbitCamera& camera = state.settings.camera;
+
+    ImGui::InvisibleButton("sphere-canvas", size);
+    const ImGuiIO& io = ImGui::GetIO();
+    if (ImGui::IsItemActive() && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
+      camera.orbit(io.MouseDelta.x, io.MouseDelta.y);
+      state.animating = true;
+    }
+    if (ImGui::IsItemHovered() && io.MouseWheel != 0) camera.zoom(io.MouseWheel);
+    if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(0)) camera.reset();
+
+    SphereScene scene;
+    scene.heat = state.heatMap();
+    const ImVec2 fb_scale = io.DisplayFramebufferScale;
+    const int px_w = static_cast<int>(size.x * fb_scale.x),
+              px_h = static_cast<int>(size.y * fb_scale.y);
+    const RenderedImage image = renderer_.renderSphere(scene, camera, px_w, px_h);
+
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const ImVec2 end(origin.x + size.x, origin.y + size.y);
+    dl->AddImage(reinterpret_cast<ImTextureID>(image.texture), origin, end, ImVec2(0, 1),
+                 ImVec2(1, 0));
+    dl->PushClipRect(origin, end, true);
+    auto project = [&](const Vec3& p) {
+      ScreenPoint s = camera.project(p, size.x, size.y);
+      s.x += origin.x;
+      s.y += origin.y;
+      return s;
+    };
+    const float scale = state.scale;
+    const SphereModel& m = state.sphere;
+
+    // Axis labels at the tips of the axis lines.
+    const char* axis_names[3] = {"X", "Y", "Z"};
+    const Rgb axis_colours[3] = {
+        {0.95f, 0.40f, 0.40f}, {0.45f, 0.88f, 0.45f}, {0.45f, 0.62f, 1.0f}};
+    for (int a = 0; a < 3; ++a) {
+      Vec3 tip = Vec3::Zero();
+      tip[a] = 1.55;
+      const ScreenPoint s = project(tip);
+      dl->AddText(ImVec2(s.x - 4 * scale, s.y - 8 * scale), colour(axis_colours[a]), axis_names[a]);
+    }
+
+    // Observation dots (as measured), behind the markers.
+    for (const Vec3& d : m.observations) {
+      const ScreenPoint s = project(d);
+      const float alpha = s.in_front ? 1.0f : 0.35f;
+      dl->AddCircleFilled(ImVec2(s.x, s.y), 3.2f * scale, colour(observationColour(), alpha));
+      dl->AddCircle(ImVec2(s.x, s.y), 3.2f * scale, colour({1, 1, 1}, 0.8f * alpha), 12, 1.0f);
+    }
+
+    // Guide arc from the live direction to the next target.
+    if (m.live && m.next_target) {
+      const auto arc = greatCircleArc(*m.live, icosahedronTargets()[*m.next_target], 48);
+      for (std::size_t i = 0; i + 1 < arc.size(); i += 2) {  // dashed
+        const ScreenPoint a = project(arc[i] * 1.01), b = project(arc[i + 1] * 1.01);
+        const bool front = camera.facesCamera(arc[i]);
+        dl->AddLine(ImVec2(a.x, a.y), ImVec2(b.x, b.y),
+                    colour(targetColour(TargetState::kNext), front ? 0.95f : 0.35f), 2.0f * scale);
+      }
+    }
+
+    // The 12 targets: back ones first (smaller, translucent), then the front ones.
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int i = 0; i < kTargetCount; ++i) {
+        const ScreenPoint s = project(icosahedronTargets()[i]);
+        if (s.in_front != (pass == 1)) continue;
+        drawTargetMarker(dl, ImVec2(s.x, s.y), i, m.targets[i], s.in_front, scale);
+      }
+    }
+
+    // Live direction with its trail.
+    if (m.live) {
+      std::vector<ImVec2> points;
+      for (const Vec3& d : m.trail) {
+        const ScreenPoint s = project(d);
+        points.emplace_back(s.x, s.y);
+      }
+      for (std::size_t i = 1; i < points.size(); ++i) {
+        const float age = static_cast<float>(i) / static_cast<float>(points.size());
+        dl->AddLine(points[i - 1], points[i], colour(liveColour(), 0.15f + 0.6f * age),
+                    2.0f * scale);
+      }
+      const ScreenPoint s = project(*m.live);
+      const float alpha = s.in_front ? 1.0f : 0.45f;
+      dl->AddCircle(ImVec2(s.x, s.y), kLiveMarkerRadius * scale, colour({0, 0, 0}, 0.6f * alpha),
+                    24, 4.5f * scale);
+      dl->AddCircle(ImVec2(s.x, s.y), kLiveMarkerRadius * scale, colour(liveColour(), alpha), 24,
+                    2.5f * scale);
+      dl->AddCircleFilled(ImVec2(s.x, s.y), 2.5f * scale, colour(liveColour(), alpha));
+    }
+
+    drawLegend(dl, state, origin, size);
+
+    // Reset button and hint, top right.
+    dl->PopClipRect();
+    const char* hint = "drag: orbit   wheel: zoom   R: reset";
+    const ImVec2 hint_size = ImGui::CalcTextSize(hint);
+    dl->AddText(ImVec2(end.x - hint_size.x - 10 * scale, origin.y + 8 * scale),
+                IM_COL32(200, 205, 215, 150), hint);
+    if (camera.moved()) {
+      ImGui::SetCursorScreenPos(ImVec2(end.x - 96 * scale, origin.y + 30 * scale));
+      if (ImGui::SmallButton("Reset view")) state.request(Action::kResetView);
+    }
+  }
+
+  void drawTargetMarker(ImDrawList* dl, ImVec2 c, int index, TargetState s, bool front,
+                        float scale) {
+    const float radius = (front ? kMarkerRadius : kBackMarkerRadius) * scale;
+    const float alpha = front ? 1.0f : kBackMarkerAlpha;
+    if (s == TargetState::kNext && front)
+      dl->AddCircle(c, radius + 5 * scale, colour(targetColour(s), 0.9f), 32, 2.5f * scale);
+    else if (s == TargetState::kNext)
+      dl->AddCircle(c, radius + 4 * scale, colour(targetColour(s), 0.5f), 32, 2.0f * scale);
+    dl->AddCircleFilled(c, radius, colour(targetColour(s), alpha), 32);
+    dl->AddCircle(c, radius, colour({0.05f, 0.05f, 0.07f}, 0.85f * alpha), 32, 1.5f * scale);
+    char label[4];
+    std::snprintf(label, sizeof label, "%d", index + 1);
+    ImFont* font = ImGui::GetFont();
+    const float font_size = ImGui::GetFontSize() * (front ? 0.85f : 0.7f);
+    const ImVec2 text = font->CalcTextSizeA(font_size, 1e9f, 0.0f, label);
+    dl->AddText(font, font_size, ImVec2(c.x - text.x * 0.5f, c.y - text.y * 0.5f),
+                colour({0.05f, 0.06f, 0.08f}, front ? 1.0f : 0.7f), label);
+  }
+
+  void drawLegend(ImDrawList* dl, AppState& state, ImVec2 origin, ImVec2 size) {
+    const float s = state.scale;
+    const HeatMap& h = state.heat;
+    const float bar_w = 190 * s, bar_h = 10 * s;
+    const ImVec2 box_min(origin.x + 10 * s, origin.y + size.y - 92 * s);
+    const ImVec2 box_max(box_min.x + bar_w + 20 * s, origin.y + size.y - 8 * s);
+    dl->AddRectFilled(box_min, box_max, IM_COL32(18, 20, 26, 215), 6 * s);
+    ImVec2 p(box_min.x + 10 * s, box_min.y + 7 * s);
+    dl->AddText(p, IM_COL32(225, 228, 235, 255), h.title().c_str());
+    p.y += 20 * s;
+    if (h.mode == HeatMap::Mode::kNone) {
+      dl->AddText(p, IM_COL32(170, 175, 185, 255), "Capture a pose to see coverage");
+    } else {
+      constexpr int kSegments = 24;
+      for (int i = 0; i < kSegments; ++i) {
+        const float t0 = static_cast<float>(i) / kSegments,
+                    t1 = static_cast<float>(i + 1) / kSegments;
+        const ImU32 c0 = colour(ColourScale::at(t0)), c1 = colour(ColourScale::at(t1));
+        dl->AddRectFilledMultiColor(ImVec2(p.x + bar_w * t0, p.y),
+                                    ImVec2(p.x + bar_w * t1, p.y + bar_h), c0, c1, c1, c0);
+      }
+      // Ticks with values: log scale 9…90 for d, linear 0…90° for coverage.
+      const double ticks_d[] = {9, 18, 45, 90};
+      const double ticks_a[] = {0, 30, 60, 90};
+      const double* ticks = h.log_scale ? ticks_d : ticks_a;
+      for (int i = 0; i < 4; ++i) {
+        const float x = p.x + bar_w * h.normalised(ticks[i]);
+        dl->AddLine(ImVec2(x, p.y + bar_h), ImVec2(x, p.y + bar_h + 4 * s),
+                    IM_COL32(200, 200, 210, 255));
+        char label[16];
+        std::snprintf(label, sizeof label, h.log_scale ? "%.0f" : "%.0f\xc2\xb0", ticks[i]);
+        const float w = ImGui::CalcTextSize(label).x;
+        dl->AddText(ImVec2(x - (i == 0   ? 0
+                                : i == 3 ? w
+                                         : w * 0.5f),
+                           p.y + bar_h + 5 * s),
+                    IM_COL32(200, 203, 210, 255), label);
+      }
+    }
+    // Marker states.
+    p.y += 40 * s;
+    const struct {
+      TargetState state;
+      const char* name;
+    } kinds[] = {{TargetState::kPending, "pending"},
+                 {TargetState::kNext, "next"},
+                 {TargetState::kCaptured, "captured"},
+                 {TargetState::kOutlier, "outlier"}};
+    float x = p.x;
+    for (const auto& k : kinds) {
+      dl->AddCircleFilled(ImVec2(x + 5 * s, p.y + 7 * s), 5 * s, colour(targetColour(k.state)));
+      dl->AddText(ImVec2(x + 13 * s, p.y), IM_COL32(200, 203, 210, 255), k.name);
+      x += 13 * s + ImGui::CalcTextSize(k.name).x + 9 * s;
+    }
+  }
+
+  Renderer& renderer_;
+};
+
+}  // namespace
+
+std::unique_ptr<Panel> makeSphereView(Renderer& renderer) {
+  return std::make_unique<SphereView>(renderer);
+}
+
+}  // namespace icocal::ui
