@@ -6,6 +6,7 @@ add_library(icocal_core STATIC
   fit.cpp
   recording.cpp
   calibration_file.cpp
+  export.cpp
   simulator.cpp
   fit_json.cpp
 )

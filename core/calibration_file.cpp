@@ -407,7 +407,9 @@ nlohmann::ordered_json calibrationFileToJson(const CalibrationFile& f) {
 
 namespace {
 
-bool isScalar(const Json& j) { return !j.is_object() && !j.is_array(); }
+bool isScalar(const Json& j) {
+  return !j.is_object() && !j.is_array();
+}
 
 // Two-space indented JSON with every array of scalars (a vector, a matrix row) on one line.
 // Scalars are nlohmann's own dump: shortest round-trip doubles, escaped strings (invalid UTF-8
@@ -483,12 +485,8 @@ Result<CalibrationFile> parseCalibrationFile(std::string_view text, std::string_
   return calibrationFileFromJson(doc, source);
 }
 
-Status writeCalibrationFile(const std::string& path, const CalibrationFile& f) {
-  const std::string text = formatCalibrationFile(f);
-  // The reader must accept what is written: check before touching the disk.
-  if (auto check = parseCalibrationFile(text, "the calibration to be written"); !check)
-    return Error{"Refusing to write " + path + ": " + check.error().message};
-  const std::string tmp = path + ".tmp";
+Status writeTextFileAtomically(const std::string& path, std::string_view text) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return Error{"cannot write " + tmp + ": " + std::strerror(errno)};
   std::size_t done = 0;
@@ -516,6 +514,14 @@ Status writeCalibrationFile(const std::string& path, const CalibrationFile& f) {
     return Error{"cannot rename " + tmp + " to " + path + ": " + why};
   }
   return Ok{};
+}
+
+Status writeCalibrationFile(const std::string& path, const CalibrationFile& f) {
+  const std::string text = formatCalibrationFile(f);
+  // The reader must accept what is written: check before touching the disk.
+  if (auto check = parseCalibrationFile(text, "the calibration to be written"); !check)
+    return Error{"Refusing to write " + path + ": " + check.error().message};
+  return writeTextFileAtomically(path, text);
 }
 
 Result<CalibrationFile> readCalibrationFile(const std::string& path) {

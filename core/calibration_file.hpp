@@ -72,6 +72,10 @@ Status writeCalibrationFile(const std::string& path, const CalibrationFile& file
 /// Reads and checks a calibration file.
 Result<CalibrationFile> readCalibrationFile(const std::string& path);
 
+/// Writes text to path through a temporary file, fsync and a rename: the file is replaced whole
+/// or not at all. Used for every file icocal writes besides recordings.
+Status writeTextFileAtomically(const std::string& path, std::string_view text);
+
 /// The current time as ISO 8601 UTC with seconds, "2026-12-13T05:30:00Z".
 std::string currentUtcIso8601();
 

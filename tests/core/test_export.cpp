@@ -1,0 +1,158 @@
+// Exports: the C header is compiled by the C compiler and run against the core's calibration;
+// the observations CSV is read back by RecordingReader.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "core/calibration_file.hpp"
+#include "core/export.hpp"
+#include "core/recording.hpp"
+
+#ifndef ICOCAL_TEST_DATA_DIR
+#error "ICOCAL_TEST_DATA_DIR must name tests/data"
+#endif
+#ifndef ICOCAL_TEST_C_COMPILER
+#error "ICOCAL_TEST_C_COMPILER must name the C compiler"
+#endif
+
+namespace icocal {
+namespace {
+
+CalibrationFile golden() {
+  auto f = readCalibrationFile(std::string(ICOCAL_TEST_DATA_DIR) + "/golden.icocal.json");
+  EXPECT_TRUE(f.ok()) << f.error().message;
+  return *f;
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  ASSERT_TRUE(out.good()) << path;
+}
+
+std::string runAndCapture(const std::string& command) {
+  std::string out;
+  FILE* p = ::popen(command.c_str(), "r");
+  if (!p) return out;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = ::pclose(p);
+  EXPECT_EQ(status, 0) << command << "\n" << out;
+  return out;
+}
+
+TEST(Export, CHeaderCarriesProvenance) {
+  const std::string h = calibrationCHeader(golden());
+  EXPECT_NE(h.find("Device:        ADXL345 wrist \"left\""), std::string::npos) << h;
+  EXPECT_NE(h.find("VID:PID 0483:5750, serial SN-000123"), std::string::npos) << h;
+  EXPECT_NE(h.find("Calibrated:    2026-12-13T05:30:00Z"), std::string::npos) << h;
+  EXPECT_NE(h.find("D-efficiency:  0.9987"), std::string::npos) << h;
+  EXPECT_NE(h.find("0.31 mg after"), std::string::npos) << h;
+  EXPECT_NE(h.find("static const float ICOCAL_S[3][3]"), std::string::npos);
+  EXPECT_NE(h.find("{1.01230001f, 0.00209999993f, -0.00120000006f}"), std::string::npos) << h;
+}
+
+// Compiles the header as strict C99 into a program that calibrates raw samples, and compares
+// its output with the core's (single precision in firmware, so to float accuracy).
+TEST(Export, CHeaderCompilesAsC99AndMatchesTheCore) {
+  CalibrationFile f = golden();
+  f.sensor.name = "evil */ #error injected";  // must not end the comment
+  f.sensor.input.zero = Vec3(32768.0, 32768.0, 32768.0);
+  const std::string dir = testing::TempDir();
+  writeText(dir + "wrist_cal.h", calibrationCHeader(f, "WRIST_L"));
+  writeText(dir + "apply_main.c",
+            "#include <stdio.h>\n"
+            "#include \"wrist_cal.h\"\n"
+            "int main(void) {\n"
+            "  static const float raw[4][3] = {{32768, 32768, 33024}, {33024, 32768, 32768},\n"
+            "                                  {32600, 32900, 32500}, {0, 65535, 12345}};\n"
+            "  int k;\n"
+            "  for (k = 0; k < 4; ++k) {\n"
+            "    float a[3];\n"
+            "    wrist_l_apply(raw[k], a);\n"
+            "    printf(\"%.9g %.9g %.9g\\n\", a[0], a[1], a[2]);\n"
+            "  }\n"
+            "  return 0;\n"
+            "}\n");
+  const std::string exe = dir + "apply_main";
+  runAndCapture(std::string(ICOCAL_TEST_C_COMPILER) +
+                " -std=c99 -pedantic -Wall -Wextra -Werror -o " + exe + " " + dir +
+                "apply_main.c 2>&1");
+  std::istringstream out(runAndCapture(exe));
+  const double raw[4][3] = {
+      {32768, 32768, 33024}, {33024, 32768, 32768}, {32600, 32900, 32500}, {0, 65535, 12345}};
+  for (const auto& r : raw) {
+    Sample s;
+    s.axes = {r[0], r[1], r[2]};
+    const Vec3 expected = f.calibratedG(s);
+    Vec3 got;
+    ASSERT_TRUE(out >> got(0) >> got(1) >> got(2));
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(got(i), expected(i), 1e-5 * std::max(1.0, std::abs(expected(i)))) << i;
+  }
+}
+
+TEST(Export, CPrefixMustBeAnIdentifier) {
+  EXPECT_TRUE(isValidCPrefix("ICOCAL"));
+  EXPECT_TRUE(isValidCPrefix("_WRIST_2"));
+  EXPECT_FALSE(isValidCPrefix(""));
+  EXPECT_FALSE(isValidCPrefix("2WRIST"));
+  EXPECT_FALSE(isValidCPrefix("wrist"));
+  EXPECT_FALSE(isValidCPrefix("A-B"));
+  EXPECT_FALSE(isValidCPrefix(std::string(33, 'A')));
+}
+
+TEST(Export, ObservationsCsvReadsBackExactly) {
+  const CalibrationFile f = golden();
+  const std::string path = testing::TempDir() + "observations.csv";
+  writeText(path, observationsCsv(f));
+  auto r = RecordingReader::open(path);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->layout().temperature_column, 13);
+  EXPECT_EQ(r->layout().time_column, -1);  // t_start is not a time column: t = row index
+  Sample s;
+  std::size_t k = 0;
+  while (r->next(s)) {
+    ASSERT_LT(k, f.observations.size());
+    const Observation& o = f.observations[k];
+    EXPECT_EQ(s.axes[0], o.mean(0));
+    EXPECT_EQ(s.axes[1], o.mean(1));
+    EXPECT_EQ(s.axes[2], o.mean(2));
+    EXPECT_EQ(std::isnan(s.temperature), std::isnan(o.temperature)) << k;
+    if (!std::isnan(o.temperature)) {
+      EXPECT_FLOAT_EQ(s.temperature, float(o.temperature));
+    }
+    ++k;
+  }
+  EXPECT_EQ(k, f.observations.size());
+  EXPECT_EQ(r->malformedCount(), 0u);
+
+  // Every other column, parsed by hand, to the last bit.
+  std::istringstream in(observationsCsv(f));
+  std::string line;
+  std::size_t row = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("target,", 0) == 0) continue;
+    std::vector<std::string> v;
+    std::stringstream ls(line);
+    for (std::string field; std::getline(ls, field, ',');) v.push_back(field);
+    if (line.back() == ',') v.push_back("");
+    ASSERT_EQ(v.size(), 15u) << line;
+    const Observation& o = f.observations[row];
+    EXPECT_EQ(std::stoi(v[0]), o.target);
+    EXPECT_EQ(std::strtod(v[5].c_str(), nullptr), o.covariance(0, 1));
+    EXPECT_EQ(std::strtod(v[9].c_str(), nullptr), o.covariance(2, 2));
+    EXPECT_EQ(std::stoul(v[10]), o.samples);
+    EXPECT_EQ(std::strtod(v[12].c_str(), nullptr), o.t_end);
+    EXPECT_NEAR(std::strtod(v[14].c_str(), nullptr), f.fit.residuals_g[row] * 1000.0, 1e-12);
+    ++row;
+  }
+  EXPECT_EQ(row, f.observations.size());
+}
+
+}  // namespace
+}  // namespace icocal
