@@ -12,6 +12,7 @@ add_library(icocal_device STATIC
   profile.cpp
   report_parser.cpp
   line_parser.cpp
+  serial_source.cpp
   pending_transports.cpp
 )
 target_link_libraries(icocal_device

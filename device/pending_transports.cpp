@@ -24,10 +24,6 @@ std::unique_ptr<ImuSource> makeHidSource(std::uint16_t, std::uint16_t, const std
 std::unique_ptr<ImuSource> makeUsbSource(std::uint16_t, std::uint16_t, const SourceOptions& o) {
   return std::make_unique<UnavailableSource>("usb", o);
 }
-std::unique_ptr<ImuSource> makeSerialSource(const std::string&, int, const SourceOptions& o) {
-  return std::make_unique<UnavailableSource>("serial", o);
-}
 void enumerateHid(const SourceOptions&, std::vector<SourceEntry>&) {}
 void enumerateUsb(const SourceOptions&, std::vector<SourceEntry>&) {}
-void enumerateSerial(const SourceOptions&, std::vector<SourceEntry>&) {}
 }  // namespace icocal::detail

@@ -6,8 +6,9 @@ add_executable(icocal_device_tests
   test_replay_record.cpp
   test_profile.cpp
   test_parsers.cpp
+  test_serial_pty.cpp
 )
-target_link_libraries(icocal_device_tests PRIVATE icocal_device GTest::gtest_main icocal_warnings)
+target_link_libraries(icocal_device_tests PRIVATE icocal_device GTest::gtest_main icocal_warnings util)
 target_compile_definitions(icocal_device_tests
   PRIVATE ICOCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
           ICOCAL_PROFILE_DIR_FOR_TESTS="${PROJECT_SOURCE_DIR}/assets/profiles")
