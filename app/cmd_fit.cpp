@@ -17,7 +17,7 @@ struct FitArgs {
   bool json = false;
 };
 
-void printFit(const FitResult& fit) {
+void printFit(const FitResult& fit, double fallback_sigma_g) {
   const Params p = fit.calibration.toParams();
   const Params& se = fit.standard_errors;
   std::printf("Calibration A = S (V + O), %s fit of %zu poses (%d iterations)\n",
@@ -40,7 +40,10 @@ void printFit(const FitResult& fit) {
               1000 * std::sqrt(fit.mse_after_g2));
   std::printf("calibration error         %.2f mg → %.2f mg (mean |(|a| − 1 g)|)\n",
               fit.error_before_mg, fit.error_after_mg);
-  if (fit.dof > 0)
+  if (fit.dof > 0 && fit.noise_from_residuals)
+    std::printf("pose noise                %.2f mg per axis, estimated from the scatter (%d dof)\n",
+                1000 * fallback_sigma_g * std::sqrt(fit.covariance_scale), fit.dof);
+  else if (fit.dof > 0)
     std::printf("χ²/dof                    %.2f (%d dof; standard errors scaled by %.2f)\n",
                 fit.chi2 / fit.dof, fit.dof, std::sqrt(fit.covariance_scale));
   if (fit.rejected) std::printf("rejected rows             %zu\n", fit.rejected);
@@ -91,7 +94,7 @@ int runFit(const FitArgs& args) {
   if (args.json) {
     std::printf("%s\n", fitResultToJson(*fit).dump(2).c_str());
   } else {
-    printFit(*fit);
+    printFit(*fit, options.fallback_sigma_g);
   }
   return 0;
 }

@@ -360,7 +360,10 @@ Result<FitResult> fitCalibration(std::span<const Observation> observations,
     r.chi2 += w[i] * res * res;
   }
   r.dof = static_cast<int>(usable.size()) - kParameterCount;
-  r.covariance_scale = r.dof > 0 ? std::max(1.0, r.chi2 / r.dof) : 1.0;
+  r.noise_from_residuals = std::none_of(
+      usable.begin(), usable.end(), [](const Observation& o) { return o.covariance.trace() > 0; });
+  if (r.dof > 0)
+    r.covariance_scale = r.noise_from_residuals ? r.chi2 / r.dof : std::max(1.0, r.chi2 / r.dof);
   r.covariance = *covariance * r.covariance_scale;
   r.standard_errors = r.covariance.diagonal().cwiseSqrt();
 

@@ -49,9 +49,12 @@ struct FitResult {
   /// Weighted residual sum of squares Σ r_i² / var(r_i) and its degrees of freedom N − 9.
   double chi2 = 0.0;
   int dof = 0;
-  /// The covariance is (JᵀWJ)⁻¹ · max(1, χ²/dof): when the poses scatter more than their
-  /// own noise predicts (a tilt during a hold, a bad noise figure), the uncertainty grows
-  /// with the scatter instead of staying optimistic.
+  /// The covariance is (JᵀWJ)⁻¹ · scale. When the poses carry their own noise (a covariance
+  /// of the mean), scale = max(1, χ²/dof): poses that scatter more than their noise predicts (a
+  /// tilt during a hold) widen the uncertainty, and it never shrinks below the noise. When no
+  /// pose carries a covariance (a table of averages), the noise is unknown and is estimated from
+  /// the scatter: scale = χ²/dof relative to fallback_sigma_g.
+  bool noise_from_residuals = false;
   double covariance_scale = 1.0;
   DesignMetrics design;               ///< posterior design metrics from calibrated directions
   std::vector<std::string> warnings;  ///< things the user should check, in words

@@ -34,6 +34,7 @@ nlohmann::json fitResultToJson(const FitResult& fit) {
   j["chi2"] = fit.chi2;
   j["dof"] = fit.dof;
   j["covariance_scale"] = fit.covariance_scale;
+  j["noise_from_residuals"] = fit.noise_from_residuals;
   j["warnings"] = fit.warnings;
   return j;
 }

@@ -226,6 +226,31 @@ TEST(Fit, StandardErrorsGrowWithScatterBeyondTheStatedNoise) {
   EXPECT_GT(fit->standard_errors(6), 2.0 * std::sqrt((*crlb)(6, 6)));
 }
 
+TEST(Fit, WithoutPoseCovarianceTheNoiseIsEstimatedFromTheScatter) {
+  // A table of averages: no covariance, true scatter 0.5 mg, far below the 4 mg fallback.
+  const Calibration truth = adxlTruth();
+  std::vector<Observation> obs = exactPoses(truth, tiltedIcosahedron());
+  std::mt19937_64 rng(37);
+  std::normal_distribution<double> noise(0, 0.0005);
+  for (Observation& o : obs) {
+    o.covariance.setZero();
+    o.mean += Vec3(noise(rng), noise(rng), noise(rng));
+  }
+  auto fit = fitCalibration(obs);
+  ASSERT_TRUE(fit.ok());
+  EXPECT_TRUE(fit->noise_from_residuals);
+  EXPECT_LT(fit->covariance_scale, 1.0);
+  auto crlb = parameterCovariance(truth, exactPoses(truth, tiltedIcosahedron()), 0.0005);
+  ASSERT_TRUE(crlb.ok());
+  // Mis-set by 8x if the fallback were trusted; within a factor of 3 from 3 dof of scatter.
+  for (int k = 0; k < 9; ++k) {
+    // The bound was taken at 1 mg; the true scatter is 0.5 mg.
+    const double ratio = fit->standard_errors(k) / std::sqrt((*crlb)(k, k) * 0.25);
+    EXPECT_GT(ratio, 1.0 / 6) << kParameterNames[k];
+    EXPECT_LT(ratio, 3.0) << kParameterNames[k];
+  }
+}
+
 struct MonteCarlo {
   Params rmse_over_crlb;
   Params mean_stderr_over_crlb;
