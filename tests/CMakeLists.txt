@@ -1,5 +1,9 @@
 # One GoogleTest executable per folder under test; a folder's tests are built when its
-# library is.
+# library is. A fuzzing build (clang, ICOCAL_FUZZ) builds only the fuzz targets.
+if(ICOCAL_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 set(icocal_test_dirs core cli app)
 if(TARGET icocal_device)
   list(APPEND icocal_test_dirs device)
@@ -12,6 +16,3 @@ foreach(dir ${icocal_test_dirs})
     add_subdirectory(${dir})
   endif()
 endforeach()
-if(ICOCAL_FUZZ)
-  add_subdirectory(fuzz)
-endif()
