@@ -13,6 +13,7 @@ add_library(icocal_device STATIC
   report_parser.cpp
   line_parser.cpp
   serial_source.cpp
+  hid_source.cpp
   pending_transports.cpp
 )
 target_link_libraries(icocal_device

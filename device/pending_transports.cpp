@@ -17,13 +17,8 @@ class UnavailableSource final : public ImuSource {
   std::string what_;
 };
 }  // namespace
-std::unique_ptr<ImuSource> makeHidSource(std::uint16_t, std::uint16_t, const std::string&,
-                                         const SourceOptions& o) {
-  return std::make_unique<UnavailableSource>("hid", o);
-}
 std::unique_ptr<ImuSource> makeUsbSource(std::uint16_t, std::uint16_t, const SourceOptions& o) {
   return std::make_unique<UnavailableSource>("usb", o);
 }
-void enumerateHid(const SourceOptions&, std::vector<SourceEntry>&) {}
 void enumerateUsb(const SourceOptions&, std::vector<SourceEntry>&) {}
 }  // namespace icocal::detail
