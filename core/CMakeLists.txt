@@ -8,6 +8,9 @@ add_library(icocal_core STATIC
   calibration_file.cpp
   export.cpp
   simulator.cpp
+  stillness.cpp
+  session.cpp
+  journal.cpp
   fit_json.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -51,8 +51,11 @@ struct SessionOptions {
   /// The same before the first fit, on the uncalibrated direction: datasheet offsets and
   /// sensitivities alone can tilt it by up to ~20° (°).
   double uncalibrated_tolerance_deg = 25.0;
-  /// A pose is an outlier when its leave-one-out residual exceeds
-  /// max(outlier_floor_mg, outlier_factor × median of all leave-one-out residuals).
+  /// A pose is an outlier when its leave-one-out residual (how far the fit of the other
+  /// poses misses it) exceeds max(outlier_floor_mg, outlier_factor × the RMS residual of
+  /// the other poses under that same fit): it disagrees with the others by much more than
+  /// they scatter among themselves. Found one at a time, worst first; flagged poses are
+  /// left out of the other poses' leave-one-out fits.
   double outlier_factor = 4.0;
   double outlier_floor_mg = 5.0;
   FitOptions fit;  ///< geometric (from the closed form) by default
@@ -163,6 +166,7 @@ class Session {
 
  private:
   void recompute();
+  void leaveOneOut(std::vector<PoseReport>& poses) const;
   void refreshLive();
   Status record(const char* op, const Observation* observation, int index);
   Result<std::size_t> capture(Observation observation);
@@ -175,6 +179,7 @@ class Session {
   std::unique_ptr<Journal> journal_;
   SessionSnapshot snapshot_;
   std::uint64_t received_ = 0;
+  std::uint64_t checked_revision_ = 0;  // poses revision at the last auto-capture check
 };
 
 }  // namespace icocal

@@ -21,11 +21,12 @@ struct StillnessOptions {
   double max_sd_g = 0.013;
   /// How long a still run must last to be captured (s).
   double hold_s = 2.0;
-  /// A step between timestamps longer than this is a gap in the data (s).
+  /// A step between timestamps longer than this is a gap that breaks the run (s). Shorter
+  /// gaps (a flagged lost report or two) are counted but keep the run.
   double max_gap_s = 0.2;
   /// When a run ends because motion started, the samples of this last stretch are dropped
   /// from it: the window notices motion only after it began (s).
-  double onset_trim_s = 0.1;
+  double onset_trim_s = 0.25;
 };
 
 /// What the detector sees now.
@@ -46,7 +47,7 @@ struct RejectedSamples {
   std::uint64_t non_finite = 0;      ///< NaN or Inf in t or an axis (dropped)
   std::uint64_t time_backwards = 0;  ///< timestamp earlier than the previous one (dropped)
   std::uint64_t saturated = 0;       ///< saturated flag or |v| at the range (reset the run)
-  std::uint64_t gaps = 0;            ///< sequence-gap flags and timestamp jumps (reset the run)
+  std::uint64_t gaps = 0;            ///< sequence-gap flags and timestamp jumps (counted)
 
   /// Samples dropped or that broke a run for a data fault (all four counters).
   std::uint64_t total() const { return non_finite + time_backwards + saturated + gaps; }
@@ -78,7 +79,7 @@ class StillnessDetector {
   explicit StillnessDetector(const StillnessOptions& options = {}, const InputUnits& units = {});
 
   /// Feeds one raw sample. NaN/Inf samples and timestamps going backwards are dropped and
-  /// counted; saturated samples and gaps end the current run (counted).
+  /// counted; saturated samples and gaps longer than max_gap_s end the current run (counted).
   StillEvent push(const Sample& sample);
 
   /// Ends the stream: a run of at least the hold time still open becomes lastRun().
@@ -112,11 +113,14 @@ class StillnessDetector {
  private:
   struct Entry {
     double t;
-    Vec3 v;  // g, minus the window's reference
+    Vec3 v;             // g, minus the window's reference
+    float temperature;  // °C or NaN
   };
-  void disturb(StillState why, double t);
-  void endRun(double t_break, bool trim);
-  void windowPush(double t, const Vec3& v);
+  bool disturb(StillState why, double t);
+  bool endRun(double t_break, bool trim);
+  void addToRun(double t, const Vec3& v, float temperature);
+  void removeFromRun(const Vec3& v, float temperature);
+  void windowPush(double t, const Vec3& v, float temperature);
   void windowPopOlderThan(double t_min);
   Observation runObservation() const;
 

@@ -6,6 +6,9 @@ add_executable(icocal_core_tests
   test_calibration_file.cpp
   test_export.cpp
   test_simulator.cpp
+  test_stillness.cpp
+  test_session.cpp
+  test_journal.cpp
 )
 target_link_libraries(icocal_core_tests PRIVATE icocal_core GTest::gtest_main icocal_warnings)
 target_compile_definitions(icocal_core_tests PRIVATE ICOCAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"

@@ -1,0 +1,83 @@
+// The session journal: an append-only file, one JSON object per line, written and fsynced
+// at the moment of each change, so a session killed at any point reopens with every pose it
+// had captured. Line 1 is the header (device identity and settings); each further line is
+// one operation: capture (with the observation), undo, retake or clear.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/observation.hpp"
+#include "core/result.hpp"
+#include "core/sensor.hpp"
+#include "core/session.hpp"
+
+namespace icocal {
+
+/// The `format` field of a session file's header line.
+inline constexpr const char* kJournalFormat = "icocal-session";
+inline constexpr int kJournalVersion = 1;
+
+/// One journaled change to a session's observations.
+struct JournalEntry {
+  enum class Op { kCapture, kUndo, kRetake, kClear };
+  Op op = Op::kCapture;
+  Observation observation;  ///< kCapture
+  int target = kFreePose;   ///< kRetake
+};
+
+/// What a session file holds.
+struct JournalContents {
+  SensorIdentity device;
+  SessionOptions options;
+  std::vector<JournalEntry> entries;
+  /// A last line cut short (the process died while writing it): ignored, and removed when
+  /// the file is reopened for appending. It was never a completed capture.
+  bool truncated_last_line = false;
+};
+
+/// JSON of the types the journal stores. Doubles keep round-trip precision; NaN and ±Inf
+/// (unknown temperature, unlimited range) are written as null and read back as such.
+nlohmann::json toJson(const Observation& o);
+Result<Observation> observationFromJson(const nlohmann::json& j);
+nlohmann::json toJson(const SensorIdentity& d);
+Result<SensorIdentity> sensorIdentityFromJson(const nlohmann::json& j);
+nlohmann::json toJson(const SessionOptions& o);
+Result<SessionOptions> sessionOptionsFromJson(const nlohmann::json& j);
+
+/// An open session file, appending.
+class Journal {
+ public:
+  /// Creates a new session file with its header line. Refuses a file that exists.
+  static Result<std::unique_ptr<Journal>> create(const std::string& path,
+                                                 const SensorIdentity& device,
+                                                 const SessionOptions& options);
+  /// Opens an existing session file for appending (cutting off a truncated last line).
+  static Result<std::unique_ptr<Journal>> append(const std::string& path);
+  /// Reads a whole session file. Refuses a missing file, a wrong header, or a corrupt line
+  /// other than a truncated last one, naming the line.
+  static Result<JournalContents> read(const std::string& path);
+
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  /// Appends one entry as a line, then fsyncs. On failure nothing is half-written that a
+  /// later read would take for a complete line.
+  Status write(const JournalEntry& entry);
+
+  const std::string& path() const { return path_; }
+
+ private:
+  Journal(std::string path, int fd) : path_(std::move(path)), fd_(fd) {}
+  Status writeLine(const std::string& line);
+
+  std::string path_;
+  int fd_ = -1;
+};
+
+}  // namespace icocal

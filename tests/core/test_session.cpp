@@ -1,0 +1,241 @@
+// The session end to end on simulated tours: auto-capture at the 12 targets, recovery of
+// the true S and O within 3 standard errors, coverage before rank 9, retake/undo/clear,
+// manual capture, outliers, and rejected samples reported.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/session.hpp"
+#include "core/simulator.hpp"
+
+namespace icocal {
+namespace {
+
+SensorIdentity identityOf(const SimulatedSensor& sensor) {
+  SensorIdentity id;
+  id.input = sensor.units;
+  return id;
+}
+
+// Plays a whole tour into the session; returns the number of captures.
+int play(Session& session, SimulatedTour& tour) {
+  Sample s;
+  int captures = 0;
+  while (tour.next(s)) captures += session.feed(s) ? 1 : 0;
+  return captures;
+}
+
+class SessionTour : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(SessionTour, CapturesTwelvePosesAndRecoversTheTruthWithinThreeStandardErrors) {
+  const std::uint64_t seed = GetParam();
+  const auto sensor = SimulatedSensor::adxl345(seed);
+  TourOptions options;
+  options.seed = seed + 100;
+  options.tilt_error_deg = 4.0;
+  options.order = {3, 8, 0, 11, 5, 6, 1, 10, 4, 9, 2, 7};  // not the table's order
+  SimulatedTour tour(sensor, options);
+  Session session(identityOf(sensor));
+  EXPECT_EQ(play(session, tour), 12);
+  const SessionSnapshot snap = session.snapshot();  // a plain copy, as the GUI takes it
+  ASSERT_EQ(snap.poses.size(), 12u);
+  for (std::size_t k = 0; k < 12; ++k) {
+    EXPECT_EQ(snap.poses[k].observation.target, options.order[k]);
+    EXPECT_LT(snap.poses[k].target_angle_deg, 4.5);
+    EXPECT_FALSE(snap.poses[k].outlier) << k;
+    EXPECT_TRUE(std::isfinite(snap.poses[k].loo_residual_mg));
+  }
+  for (bool c : snap.target_captured) EXPECT_TRUE(c);
+  EXPECT_DOUBLE_EQ(snap.coverage, 1.0);
+  EXPECT_EQ(snap.rank, 9);
+  ASSERT_TRUE(snap.fit.has_value()) << snap.no_fit_reason;
+  EXPECT_EQ(snap.fit->method, FitMethod::kGeometric);
+  const Params truth = sensor.truth.toParams();
+  const Params estimate = snap.fit->calibration.toParams();
+  for (int k = 0; k < kParameterCount; ++k) {
+    const double se = snap.fit->standard_errors[k];
+    EXPECT_GT(se, 0.0);
+    EXPECT_LT(std::abs(estimate[k] - truth[k]), 3.0 * se)
+        << kParameterNames[k] << " seed " << seed << ": " << estimate[k] << " vs " << truth[k]
+        << " ± " << se;
+  }
+  EXPECT_GT(snap.fit->design.d_efficiency, 0.98);
+  EXPECT_LT(snap.residual_rms_mg, 1.5);
+  EXPECT_TRUE(snap.verdict.good_enough);
+  ASSERT_FALSE(snap.verdict.reasons.empty());
+  EXPECT_FALSE(snap.next_target.has_value());  // all 12 taken
+  EXPECT_EQ(snap.samples.rejected.total(), 0u);
+  EXPECT_TRUE(snap.live_calibrated);
+  EXPECT_LT(snap.nearest_angle_deg, 4.5);
+  EXPECT_EQ(snap.nearest_target, options.order.back());
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, SessionTour, ::testing::Values(1, 2, 3, 4, 5, 6));
+
+TEST(Session, BeforeRankNineOnlyCoverageAndTheTargetsStillNeeded) {
+  const auto sensor = SimulatedSensor::adxl345(7);
+  TourOptions options;
+  options.order = {0, 1, 2, 3, 4};
+  SimulatedTour tour(sensor, options);
+  Session session(identityOf(sensor));
+  EXPECT_FALSE(session.snapshot().verdict.good_enough);
+  EXPECT_EQ(session.snapshot().rank, 0);
+  EXPECT_EQ(play(session, tour), 5);
+  const SessionSnapshot& snap = session.snapshot();
+  EXPECT_EQ(snap.rank, 5);
+  EXPECT_FALSE(snap.fit.has_value());
+  EXPECT_FALSE(snap.no_fit_reason.empty());
+  EXPECT_NEAR(snap.coverage, 5.0 / 12.0, 1e-12);
+  EXPECT_EQ(snap.targets_needed.size(), 4u);  // 9 − 5
+  for (int k : snap.targets_needed) EXPECT_FALSE(snap.target_captured[static_cast<std::size_t>(k)]);
+  ASSERT_TRUE(snap.next_target.has_value());
+  EXPECT_FALSE(snap.target_captured[static_cast<std::size_t>(*snap.next_target)]);
+  EXPECT_FALSE(snap.verdict.good_enough);
+  EXPECT_GE(snap.verdict.reasons.size(), 2u);
+  for (const PoseReport& p : snap.poses) EXPECT_TRUE(std::isnan(p.residual_mg));
+  EXPECT_FALSE(snap.live_calibrated);
+}
+
+TEST(Session, ATargetIsCapturedOnceUntilRetakenAndUndoAndClearWork) {
+  const auto sensor = SimulatedSensor::adxl345(8);
+  TourOptions options;
+  options.order = {3, 5, 3};
+  options.seed = 9;
+  SimulatedTour tour(sensor, options);
+  Session session(identityOf(sensor));
+  EXPECT_EQ(play(session, tour), 2);  // the second visit of target 3 is not taken
+  EXPECT_EQ(session.snapshot().capture_hint,
+            "target 4 is already captured: retake it to replace it.");
+  const Observation first = session.observations()[0];
+  ASSERT_TRUE(session.retake(3));
+  EXPECT_EQ(session.observations().size(), 1u);
+  EXPECT_FALSE(session.snapshot().target_captured[3]);
+  EXPECT_FALSE(session.retake(3));  // nothing to retake any more
+  EXPECT_FALSE(session.retake(12));
+
+  // Hold target 3 again: captured anew (a different hold, a different mean).
+  options.order = {3};
+  SimulatedTour again(sensor, options);
+  EXPECT_EQ(play(session, again), 1);
+  ASSERT_EQ(session.observations().size(), 2u);
+  EXPECT_EQ(session.observations()[1].target, 3);
+  EXPECT_NE(session.observations()[1].mean, first.mean);
+
+  const std::uint64_t revision = session.snapshot().revision;
+  ASSERT_TRUE(session.undo());
+  EXPECT_GT(session.snapshot().revision, revision);
+  EXPECT_EQ(session.observations().size(), 1u);
+  EXPECT_EQ(session.observations()[0].target, 5);
+  ASSERT_TRUE(session.clear());
+  EXPECT_TRUE(session.observations().empty());
+  EXPECT_FALSE(session.undo());
+}
+
+TEST(Session, ManualCaptureTakesTheStillWindowAnywhere) {
+  const auto sensor = SimulatedSensor::adxl345(10);
+  SessionOptions so;
+  so.mode = CaptureMode::kManual;
+  Session session(identityOf(sensor), so);
+  std::mt19937_64 rng(1);
+  // Not still yet: refused with the reason.
+  EXPECT_FALSE(session.captureNow());
+  // Hold at a face centre of the icosahedron (37.4° from the nearest target): a free pose.
+  double t = 0.0;
+  for (int k = 0; k < 300; ++k, t += 0.01)
+    EXPECT_FALSE(session.feed(sensor.read(Vec3::Ones().normalized(), t, rng)));
+  EXPECT_TRUE(session.observations().empty());  // manual: nothing taken by itself
+  EXPECT_NE(session.snapshot().capture_hint.find("Not at a target"), std::string::npos);
+  auto free_pose = session.captureNow();
+  ASSERT_TRUE(free_pose) << free_pose.error().message;
+  EXPECT_EQ(session.observations()[0].target, kFreePose);
+  EXPECT_FALSE(session.captureNow());  // the same hold twice: refused
+  // Move to target 6 and hold: captured as that target.
+  const Vec3 target = icosahedronTargets()[6];
+  for (int k = 0; k < 100; ++k, t += 0.01) {
+    const double u = k / 100.0;
+    session.feed(
+        sensor.read((Vec3::Ones().normalized() * (1 - u) + target * u).normalized(), t, rng));
+  }
+  auto moving = session.captureNow();
+  ASSERT_FALSE(moving);
+  EXPECT_NE(moving.error().message.find("still"), std::string::npos);
+  for (int k = 0; k < 300; ++k, t += 0.01) session.feed(sensor.read(target, t, rng));
+  ASSERT_TRUE(session.captureNow());
+  EXPECT_EQ(session.observations()[1].target, 6);
+}
+
+TEST(Session, AnOutlierPoseIsFlaggedAndBlocksTheVerdict) {
+  const auto sensor = SimulatedSensor::adxl345(11);
+  TourOptions options;
+  options.seed = 12;
+  SimulatedTour tour(sensor, options);
+  Session session(identityOf(sensor));
+  ASSERT_EQ(play(session, tour), 12);
+  ASSERT_TRUE(session.snapshot().verdict.good_enough) << session.snapshot().verdict.reasons[0];
+  // A 13th pose whose reading is 3 % too long (the sensor was knocked during the hold).
+  std::mt19937_64 rng(2);
+  Observation bad;
+  const Vec3 direction = Vec3(0.3, 0.3, 0.9).normalized();
+  bad.mean = sensor.idealReading(direction) * 1.03;
+  bad.covariance = Mat3::Identity() * 1e-7;
+  bad.samples = 200;
+  ASSERT_TRUE(session.addObservation(bad));
+  const SessionSnapshot& snap = session.snapshot();
+  ASSERT_EQ(snap.poses.size(), 13u);
+  EXPECT_TRUE(snap.poses.back().outlier);
+  EXPECT_GT(std::abs(snap.poses.back().loo_residual_mg), 20.0);
+  for (std::size_t k = 0; k < 12; ++k) EXPECT_FALSE(snap.poses[k].outlier) << k;
+  EXPECT_FALSE(snap.verdict.good_enough);
+  bool named = false;
+  for (const std::string& r : snap.verdict.reasons)
+    named = named || r.find("Pose 13") != std::string::npos;
+  EXPECT_TRUE(named);
+}
+
+TEST(Session, MotionASaturatedBurstAndNanRowsAreRejectedWithCounts) {
+  const auto sensor = SimulatedSensor::adxl345(13);
+  TourOptions options;
+  options.seed = 14;
+  options.dropout_probability = 0.002;
+  SimulatedTour tour(sensor, options);
+  Session session(identityOf(sensor));
+  std::mt19937_64 rng(3);
+  Sample s;
+  int captures = 0, saturated = 0, nan_rows = 0;
+  while (tour.next(s)) {
+    // Half-way through the third move: a knock (8 samples beyond ±2 g) and 5 NaN rows.
+    if (s.t > 11.0 && s.t < 11.08) {
+      s = sensor.read(Vec3(0.0, 3.0, 0.0), s.t, rng);
+      ++saturated;
+    } else if (s.t > 11.2 && s.t < 11.25) {
+      s.axes[0] = std::numeric_limits<double>::quiet_NaN();
+      ++nan_rows;
+    }
+    captures += session.feed(s) ? 1 : 0;
+  }
+  EXPECT_EQ(captures, 12);
+  const SessionSnapshot& snap = session.snapshot();
+  EXPECT_EQ(snap.samples.rejected.saturated, static_cast<std::uint64_t>(saturated));
+  EXPECT_EQ(snap.samples.rejected.non_finite, static_cast<std::uint64_t>(nan_rows));
+  EXPECT_GE(snap.samples.rejected.gaps, 1u);
+  EXPECT_EQ(snap.samples.received, snap.samples.accepted + snap.samples.rejected.saturated +
+                                       snap.samples.rejected.non_finite);
+  EXPECT_TRUE(snap.verdict.good_enough) << snap.verdict.reasons[0];
+}
+
+TEST(Session, ObservationsFromElsewhereAreChecked) {
+  Session session;
+  Observation o;
+  o.mean = Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 1);
+  EXPECT_FALSE(session.addObservation(o));
+  o.mean = Vec3::UnitZ();
+  o.target = 14;
+  EXPECT_FALSE(session.addObservation(o));
+  o.target = 2;
+  EXPECT_TRUE(session.addObservation(o));
+  EXPECT_FALSE(session.addObservation(o));  // target 2 twice
+}
+
+}  // namespace
+}  // namespace icocal
