@@ -14,7 +14,7 @@ add_library(icocal_device STATIC
   line_parser.cpp
   serial_source.cpp
   hid_source.cpp
-  pending_transports.cpp
+  usb_source.cpp
 )
 target_link_libraries(icocal_device
   PUBLIC icocal_core Threads::Threads

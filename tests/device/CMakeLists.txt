@@ -8,6 +8,7 @@ add_executable(icocal_device_tests
   test_parsers.cpp
   test_serial_pty.cpp
   test_umockdev_hid.cpp
+  test_umockdev_usb.cpp
 )
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
@@ -22,7 +23,7 @@ gtest_discover_tests(icocal_device_tests
   DISCOVERY_TIMEOUT 60)
 
 # Device emulation: the testbed lives in the test process, preloaded by umockdev-wrapper.
-foreach(suite UmockdevHid)
+foreach(suite UmockdevHid UmockdevUsb)
   add_test(NAME device_${suite}
            COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:icocal_device_tests> --gtest_filter=${suite}.*)
   set_tests_properties(device_${suite} PROPERTIES LABELS "device;umockdev" TIMEOUT 60)

@@ -49,10 +49,9 @@ void plugIn(Testbed& tb, const Script& script, const std::string& name, int hidr
     ASSERT_TRUE(tb.addFromFile(kData + "/mu-imu-hid.umockdev"));
   } else {
     const std::string n = std::to_string(hidraw);
-    ASSERT_TRUE(tb.addFromString("P: " + kHidraw.substr(4, kHidraw.size() - 5) + n +
-                                 "\nN: hidraw" + n + "\nE: DEVNAME=" + node +
-                                 "\nE: SUBSYSTEM=hidraw\nA: dev=240:" + n +
-                                 "\nL: device=../../../0003:1209:A345.0001\n"));
+    ASSERT_TRUE(tb.addFromString("P: " + kHidraw.substr(4, kHidraw.size() - 5) + n + "\nN: hidraw" +
+                                 n + "\nE: DEVNAME=" + node + "\nE: SUBSYSTEM=hidraw\nA: dev=240:" +
+                                 n + "\nL: device=../../../0003:1209:A345.0001\n"));
     ioctl = tempFile(name + ".ioctl");
     std::ofstream(ioctl) << "@DEV " << node << "\nHIDIOCGRDESCSIZE 0 1F000000\n";
   }

@@ -1,0 +1,378 @@
+// The `usb:VID:PID` source: libusb with asynchronous bulk or interrupt IN transfers completed
+// on the reader thread, which is the event thread (libusb_handle_events_timeout_completed).
+// Start/stop are vendor control transfers (or bulk OUT) from the profile. A transfer ending
+// with LIBUSB_TRANSFER_NO_DEVICE (URB status -ENODEV) is an unplug: Disconnected, then the
+// same device (VID, PID, serial) is reopened when it is back (hot-plug callbacks where libusb
+// has them, else a scan every half second).
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include <libusb-1.0/libusb.h>
+
+#include "device/factories.hpp"
+#include "device/profile.hpp"
+#include "device/report_parser.hpp"
+
+namespace icocal::detail {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kTransfers = 4;
+
+std::string hexIds(std::uint16_t vid, std::uint16_t pid) {
+  char ids[16];
+  std::snprintf(ids, sizeof ids, "%04x:%04x", vid, pid);
+  return ids;
+}
+
+std::string usbNode(libusb_device* d) {
+  char node[64];
+  std::snprintf(node, sizeof node, "/dev/bus/usb/%03u/%03u", libusb_get_bus_number(d),
+                libusb_get_device_address(d));
+  return node;
+}
+
+std::string stringDescriptor(libusb_device_handle* h, std::uint8_t index) {
+  if (index == 0) return {};
+  unsigned char text[128];
+  const int n = libusb_get_string_descriptor_ascii(h, index, text, sizeof text);
+  return n > 0 ? std::string(reinterpret_cast<char*>(text), static_cast<std::size_t>(n)) : "";
+}
+
+class UsbSource final : public ImuSource {
+ public:
+  UsbSource(std::uint16_t vid, std::uint16_t pid, const SourceOptions& options)
+      : ImuSource(options) {
+    info_.transport = Transport::Usb;
+    info_.vid = vid;
+    info_.pid = pid;
+    info_.name = "USB device " + hexIds(vid, pid);
+  }
+  ~UsbSource() override {
+    stop();
+    closeDevice();
+    if (hotplug_) libusb_hotplug_deregister_callback(ctx_, hotplug_handle_);
+    if (ctx_) libusb_exit(ctx_);
+  }
+
+  Status open() override {
+    auto profile = resolveProfile(options_, Transport::Usb, info_.vid, info_.pid);
+    if (!profile) {
+      setStatus(ConnectionStatus::Closed, profile.error().message);
+      return profile.error();
+    }
+    profile_ = std::move(profile).value();
+    if (!ctx_ && libusb_init(&ctx_) != 0) {
+      ctx_ = nullptr;
+      return Error{"cannot initialise libusb"};
+    }
+    Status opened = openDevice();
+    if (!opened) {
+      setStatus(ConnectionStatus::Closed, opened.error().message);
+      return opened;
+    }
+    info_.profile = profile_.name;
+    info_.units = profile_.units;
+    info_.input = profile_.inputUnits();
+    info_.rate_hz = profile_.rate_hz;
+    const double lo = profile_.zero.minCoeff() - profile_.range_g * profile_.sensitivity;
+    const double hi = profile_.zero.maxCoeff() + profile_.range_g * profile_.sensitivity - 1.0;
+    parser_.emplace(profile_.report, profile_.rate_hz, lo, hi);
+    if (libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG) && !hotplug_) {
+      hotplug_ = libusb_hotplug_register_callback(ctx_, LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED,
+                                                  LIBUSB_HOTPLUG_NO_FLAGS, info_.vid, info_.pid,
+                                                  LIBUSB_HOTPLUG_MATCH_ANY, &UsbSource::onHotplug,
+                                                  this, &hotplug_handle_) == LIBUSB_SUCCESS;
+    }
+    setStatus(ConnectionStatus::Open);
+    return Ok{};
+  }
+
+ protected:
+  Status beginStreaming() override {
+    started_ = Clock::now();
+    return sendCommands(profile_.start, "start");
+  }
+  void endStreaming() override {
+    if (handle_) (void)sendCommands(profile_.stop, "stop");
+  }
+
+  void readerLoop(std::stop_token stop) override {
+    while (!stop.stop_requested()) {
+      if (!handle_) {
+        reconnect(stop);
+        continue;
+      }
+      if (in_flight_ == 0 && !lost_device_) submitTransfers();
+      timeval tv{0, 50000};
+      libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);
+      if (lost_device_) {
+        drainTransfers();
+        closeDevice();
+        setStatus(ConnectionStatus::Disconnected,
+                  "USB device " + hexIds(info_.vid, info_.pid) +
+                      " unplugged (no device); it will be reopened when it comes back");
+      }
+    }
+    drainTransfers();
+  }
+
+ private:
+  static int LIBUSB_CALL onHotplug(libusb_context*, libusb_device*, libusb_hotplug_event,
+                                   void* self) {
+    static_cast<UsbSource*>(self)->arrived_ = true;
+    return 0;  // stay registered
+  }
+
+  static void LIBUSB_CALL onTransfer(libusb_transfer* t) {
+    static_cast<UsbSource*>(t->user_data)->completed(t);
+  }
+
+  // Runs on the reader thread, inside libusb_handle_events.
+  void completed(libusb_transfer* t) {
+    switch (t->status) {
+      case LIBUSB_TRANSFER_COMPLETED: {
+        const double t_host = std::chrono::duration<double>(Clock::now() - started_).count();
+        ReportOutcome r =
+            parser_->parse(std::span(t->buffer, static_cast<std::size_t>(t->actual_length)), t_host,
+                           frames_.data());
+        if (r.malformed) {
+          countMalformed();
+        } else {
+          if (r.lost > 0) countGap(r.lost);
+          for (std::size_t k = 0; k < r.frames; ++k) publish(frames_[k]);
+        }
+        consecutive_errors_ = 0;
+        break;
+      }
+      case LIBUSB_TRANSFER_TIMED_OUT:
+        break;
+      case LIBUSB_TRANSFER_NO_DEVICE:
+        lost_device_ = true;
+        break;
+      case LIBUSB_TRANSFER_CANCELLED:
+        break;
+      default:  // ERROR, STALL, OVERFLOW: a bad packet; many in a row: the device is gone
+        countMalformed();
+        if (++consecutive_errors_ > 20) lost_device_ = true;
+        break;
+    }
+    if (t->status != LIBUSB_TRANSFER_CANCELLED && !lost_device_ && !stopping_) {
+      if (libusb_submit_transfer(t) == 0) return;
+      lost_device_ = true;
+    }
+    --in_flight_;
+  }
+
+  void submitTransfers() {
+    const int length = profile_.report.length;
+    frames_.resize(parser_->maxFrames());
+    buffers_.assign(kTransfers, std::vector<unsigned char>(static_cast<std::size_t>(length)));
+    for (int i = 0; i < kTransfers; ++i) {
+      if (!transfers_[i]) transfers_[i] = libusb_alloc_transfer(0);
+      libusb_transfer* t = transfers_[i];
+      if (profile_.interrupt) {
+        libusb_fill_interrupt_transfer(t, handle_, profile_.in_endpoint, buffers_[i].data(), length,
+                                       &UsbSource::onTransfer, this, 0);
+      } else {
+        libusb_fill_bulk_transfer(t, handle_, profile_.in_endpoint, buffers_[i].data(), length,
+                                  &UsbSource::onTransfer, this, 0);
+      }
+      const int r = libusb_submit_transfer(t);
+      if (r == 0) {
+        ++in_flight_;
+      } else if (r == LIBUSB_ERROR_NO_DEVICE) {
+        lost_device_ = true;
+        return;
+      }
+    }
+  }
+
+  // Cancels what is in flight and waits (up to 1 s) for the cancellations to complete.
+  void drainTransfers() {
+    stopping_ = true;
+    for (libusb_transfer* t : transfers_) {
+      if (t) libusb_cancel_transfer(t);
+    }
+    const auto deadline = Clock::now() + std::chrono::seconds(1);
+    while (in_flight_ > 0 && Clock::now() < deadline) {
+      timeval tv{0, 20000};
+      libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);
+    }
+    if (in_flight_ == 0) {
+      for (libusb_transfer*& t : transfers_) {
+        if (t) libusb_free_transfer(t);
+        t = nullptr;
+      }
+    }
+    stopping_ = false;
+  }
+
+  Status openDevice() {
+    libusb_device** list = nullptr;
+    const ssize_t n = libusb_get_device_list(ctx_, &list);
+    if (n < 0) return Error{"cannot list USB devices"};
+    Status result = Error{"no USB device " + hexIds(info_.vid, info_.pid) +
+                          " is connected: plug it in (`icocal devices` lists what is connected)"};
+    for (ssize_t i = 0; i < n; ++i) {
+      libusb_device_descriptor dd{};
+      if (libusb_get_device_descriptor(list[i], &dd) != 0) continue;
+      if (dd.idVendor != info_.vid || dd.idProduct != info_.pid) continue;
+      libusb_device_handle* h = nullptr;
+      const int r = libusb_open(list[i], &h);
+      if (r == LIBUSB_ERROR_ACCESS) {
+        result = Error{permissionAdvice("USB device " + usbNode(list[i]))};
+        continue;
+      }
+      if (r != 0) {
+        result = Error{"cannot open USB device " + usbNode(list[i]) + ": " + libusb_error_name(r)};
+        continue;
+      }
+      const std::string serial = stringDescriptor(h, dd.iSerialNumber);
+      if (!want_serial_.empty() && serial != want_serial_) {  // reconnect: the same device
+        libusb_close(h);
+        continue;
+      }
+      if (libusb_kernel_driver_active(h, profile_.interface_number) == 1) {
+        libusb_detach_kernel_driver(h, profile_.interface_number);
+      }
+      const int claimed = libusb_claim_interface(h, profile_.interface_number);
+      if (claimed != 0) {
+        libusb_close(h);
+        result = Error{claimed == LIBUSB_ERROR_BUSY
+                           ? "USB device " + usbNode(list[i]) +
+                                 " is in use by another program: close it and retry"
+                           : "cannot claim interface " + std::to_string(profile_.interface_number) +
+                                 " of " + usbNode(list[i]) + ": " + libusb_error_name(claimed)};
+        continue;
+      }
+      handle_ = h;
+      info_.path = usbNode(list[i]);
+      info_.serial = serial;
+      want_serial_ = serial;
+      const std::string product = stringDescriptor(h, dd.iProduct);
+      if (!product.empty()) info_.name = product;
+      result = Ok{};
+      break;
+    }
+    libusb_free_device_list(list, 1);
+    return result;
+  }
+
+  void closeDevice() {
+    if (!handle_) return;
+    libusb_release_interface(handle_, profile_.interface_number);
+    libusb_close(handle_);
+    handle_ = nullptr;
+    lost_device_ = false;
+  }
+
+  Status sendCommands(const std::vector<DeviceCommand>& commands, const char* what) {
+    for (const DeviceCommand& c : commands) {
+      int r = 0;
+      if (c.kind == DeviceCommand::Kind::UsbControl) {
+        std::vector<unsigned char> data(c.bytes.begin(), c.bytes.end());
+        r = libusb_control_transfer(handle_, c.request_type, c.request, c.value, c.index,
+                                    data.empty() ? nullptr : data.data(),
+                                    static_cast<std::uint16_t>(data.size()), 1000);
+      } else if (c.kind == DeviceCommand::Kind::UsbBulkOut) {
+        std::vector<unsigned char> data(c.bytes.begin(), c.bytes.end());
+        int sent = 0;
+        r = libusb_bulk_transfer(handle_, c.endpoint, data.data(), static_cast<int>(data.size()),
+                                 &sent, 1000);
+      } else {
+        continue;
+      }
+      if (r < 0) {
+        return Error{std::string("cannot send the ") + what + " command to " + info_.path + ": " +
+                     libusb_error_name(r)};
+      }
+      if (c.delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(c.delay_ms));
+    }
+    return Ok{};
+  }
+
+  void reconnect(const std::stop_token& stop) {
+    // Let hot-plug callbacks run while waiting; scan at least every 500 ms.
+    const auto until = Clock::now() + std::chrono::milliseconds(500);
+    while (!arrived_ && Clock::now() < until && !stop.stop_requested()) {
+      timeval tv{0, 50000};
+      libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);
+    }
+    arrived_ = false;
+    if (stop.stop_requested()) return;
+    if (!openDevice()) return;
+    if (!sendCommands(profile_.start, "start")) {
+      closeDevice();
+      return;
+    }
+    parser_->resync();
+    countReconnect();
+    setStatus(ConnectionStatus::Streaming);
+  }
+
+  DeviceProfile profile_;
+  std::optional<ReportParser> parser_;
+  libusb_context* ctx_ = nullptr;
+  libusb_device_handle* handle_ = nullptr;
+  std::string want_serial_;
+  libusb_transfer* transfers_[kTransfers] = {};
+  std::vector<std::vector<unsigned char>> buffers_;
+  std::vector<Sample> frames_;
+  int in_flight_ = 0;           // reader thread only
+  bool lost_device_ = false;    // reader thread only
+  bool stopping_ = false;       // reader thread only
+  int consecutive_errors_ = 0;  // reader thread only
+  std::atomic<bool> arrived_{false};
+  bool hotplug_ = false;
+  libusb_hotplug_callback_handle hotplug_handle_{};
+  Clock::time_point started_ = Clock::now();
+};
+
+}  // namespace
+
+std::unique_ptr<ImuSource> makeUsbSource(std::uint16_t vid, std::uint16_t pid,
+                                         const SourceOptions& options) {
+  return std::make_unique<UsbSource>(vid, pid, options);
+}
+
+void enumerateUsb(const SourceOptions& options, std::vector<SourceEntry>& out) {
+  libusb_context* ctx = nullptr;
+  if (libusb_init(&ctx) != 0) return;
+  ProfileSet profiles = loadProfiles(profileDirectory(options));
+  libusb_device** list = nullptr;
+  const ssize_t n = libusb_get_device_list(ctx, &list);
+  for (ssize_t i = 0; i < n; ++i) {
+    libusb_device_descriptor dd{};
+    if (libusb_get_device_descriptor(list[i], &dd) != 0) continue;
+    const DeviceProfile* profile = profiles.find(Transport::Usb, dd.idVendor, dd.idProduct);
+    if (!profile) continue;
+    SourceEntry e;
+    e.spec = "usb:" + hexIds(dd.idVendor, dd.idProduct);
+    e.info.transport = Transport::Usb;
+    e.info.vid = dd.idVendor;
+    e.info.pid = dd.idProduct;
+    e.info.path = usbNode(list[i]);
+    e.info.name = profile->description;
+    e.info.profile = profile->name;
+    e.info.rate_hz = profile->rate_hz;
+    e.info.units = profile->units;
+    e.info.input = profile->inputUnits();
+    e.matched = true;
+    e.note = "profile " + profile->name;
+    if (::access(e.info.path.c_str(), R_OK | W_OK) != 0 && errno == EACCES) {
+      e.note = "no permission: install assets/udev/70-icocal.rules (docs/devices.md)";
+    }
+    out.push_back(std::move(e));
+  }
+  if (n >= 0) libusb_free_device_list(list, 1);
+  libusb_exit(ctx);
+}
+
+}  // namespace icocal::detail
