@@ -278,6 +278,21 @@ Result<Mat9> parameterCovariance(const Calibration& c, std::span<const Observati
               eig.eigenvectors().transpose());
 }
 
+Result<Mat9> cramerRaoBound(const Calibration& truth, std::span<const Vec3> directions,
+                            double sigma_g) {
+  // The reading that gives A = a exactly: V = S⁻¹ a − O.
+  const Mat3 s_inv = truth.S.inverse();
+  std::vector<Observation> poses;
+  poses.reserve(directions.size());
+  for (const Vec3& a : directions) {
+    Observation o;
+    o.mean = s_inv * a.normalized() - truth.O;
+    o.covariance = Mat3::Identity() * sigma_g * sigma_g;
+    poses.push_back(o);
+  }
+  return parameterCovariance(truth, poses, sigma_g);
+}
+
 NormError normError(std::span<const Vec3> a) {
   NormError e;
   if (a.empty()) return e;

@@ -95,6 +95,12 @@ double residualVariance(const Calibration& c, const Observation& o, double fallb
 Result<Mat9> parameterCovariance(const Calibration& c, std::span<const Observation> obs,
                                  double fallback_sigma_g);
 
+/// Cramér–Rao lower bound on the nine parameters for a sensor `truth` held at the true gravity
+/// directions of a design, each pose's mean carrying noise σ per axis (g): the inverse Fisher
+/// information (JᵀWJ)⁻¹ at the truth. No unbiased estimator does better.
+Result<Mat9> cramerRaoBound(const Calibration& truth, std::span<const Vec3> directions,
+                            double sigma_g);
+
 /// Fits the model to observations. Refuses fewer than 9 usable observations, rank < 9 (with
 /// the reason from describeRankDeficiency), a non-ellipsoid, or a diverging refinement.
 Result<FitResult> fitCalibration(std::span<const Observation> observations,

@@ -282,6 +282,30 @@ MonteCarlo monteCarlo(std::span<const Vec3> directions, double sigma, int trials
   return mc;
 }
 
+TEST(Fit, CramerRaoBoundScalesWithNoiseAndFavoursTheIcosahedron) {
+  const Calibration truth = adxlTruth();
+  const auto& ico = icosahedronTargets();
+  auto at1 = cramerRaoBound(truth, ico, 0.001);
+  auto at2 = cramerRaoBound(truth, ico, 0.002);
+  ASSERT_TRUE(at1.ok() && at2.ok());
+  EXPECT_LT((*at2 - 4.0 * *at1).cwiseAbs().maxCoeff(), 1e-12 * at2->cwiseAbs().maxCoeff());
+  // The same as parameterCovariance on the noise-free poses.
+  std::vector<Observation> clean = exactPoses(truth, ico);
+  auto direct = parameterCovariance(truth, clean, 0.001);
+  ASSERT_TRUE(direct.ok());
+  EXPECT_LT((*direct - *at1).cwiseAbs().maxCoeff(), 1e-9 * at1->cwiseAbs().maxCoeff());
+  // A D-optimal design has a smaller generalised variance than a perturbed one.
+  auto tilted = cramerRaoBound(truth, tiltedIcosahedron(), 0.001);
+  ASSERT_TRUE(tilted.ok());
+  EXPECT_LT(at1->determinant(), tilted->determinant());
+  // Axis-aligned poses have no bound: the cross-axis terms carry no information.
+  const std::vector<Vec3> six = {Vec3::UnitX(),  -Vec3::UnitX(), Vec3::UnitY(),
+                                 -Vec3::UnitY(), Vec3::UnitZ(),  -Vec3::UnitZ()};
+  std::vector<Vec3> twelve(six);
+  twelve.insert(twelve.end(), six.begin(), six.end());
+  EXPECT_FALSE(cramerRaoBound(truth, twelve, 0.001).ok());
+}
+
 TEST(Fit, GeometricEstimatorReachesTheCramerRaoBound) {
   // Seeded: 2000 trials put the RMSE ratio within ±1.6 % (1 SD) of its expectation.
   const auto& t = icosahedronTargets();
