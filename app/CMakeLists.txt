@@ -3,6 +3,8 @@ add_executable(icocal
   icocal.cpp
   cmd_design.cpp
   cmd_fit.cpp
+  cmd_calibrate.cpp
+  cmd_demo.cpp
 )
 target_link_libraries(icocal PRIVATE icocal_core CLI11::CLI11 icocal_warnings)
 if(ICOCAL_BUILD_DEVICES)

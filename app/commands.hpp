@@ -12,5 +12,7 @@ using Run = std::function<int()>;
 
 void addDesignCommand(CLI::App& cli, Run& run);
 void addFitCommand(CLI::App& cli, Run& run);
+void addCalibrateCommand(CLI::App& cli, Run& run);
+void addDemoCommand(CLI::App& cli, Run& run);
 
 }  // namespace icocal::cli

@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   icocal::cli::Run run;
   icocal::cli::addDesignCommand(cli, run);
   icocal::cli::addFitCommand(cli, run);
+  icocal::cli::addCalibrateCommand(cli, run);
+  icocal::cli::addDemoCommand(cli, run);
 
   CLI11_PARSE(cli, argc, argv);
   try {

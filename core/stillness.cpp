@@ -300,4 +300,24 @@ bool StillnessDetector::finish() {
   return endRun(status_.t, false);
 }
 
+StillWindows findStillWindows(const std::function<bool(Sample&)>& next,
+                              const StillnessOptions& options, const InputUnits& units) {
+  StillnessDetector detector(options, units);
+  StillWindows result;
+  Sample s;
+  bool first = true;
+  while (next(s)) {
+    if (detector.push(s) == StillEvent::kRunEnded) result.windows.push_back(detector.lastRun());
+    if (first && detector.status().has_reading) {
+      result.t_first = detector.status().t;
+      first = false;
+    }
+  }
+  if (detector.finish()) result.windows.push_back(detector.lastRun());
+  result.rejected = detector.rejected();
+  result.accepted = detector.accepted();
+  if (!first) result.t_last = detector.status().t;
+  return result;
+}
+
 }  // namespace icocal

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string_view>
 #include <vector>
 
@@ -157,5 +158,19 @@ class StillnessDetector {
   std::size_t run_temp_n_ = 0;
   Observation last_run_;
 };
+
+/// The still windows of a whole stream, each a free pose (target kFreePose).
+struct StillWindows {
+  std::vector<Observation> windows;  ///< in time order
+  RejectedSamples rejected;
+  std::uint64_t accepted = 0;  ///< samples accepted by the detector
+  double t_first = NAN;        ///< first and last accepted timestamps (s)
+  double t_last = NAN;
+};
+
+/// Runs a detector over every sample `next` yields (until it returns false) and collects
+/// every run of at least the hold time: `icocal calibrate`'s free poses over a recording.
+StillWindows findStillWindows(const std::function<bool(Sample&)>& next,
+                              const StillnessOptions& options, const InputUnits& units);
 
 }  // namespace icocal

@@ -2,11 +2,18 @@
 // saturation, NaN rows, gaps and time going backwards are rejected and counted.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <numbers>
 #include <vector>
 
+#include "core/fit.hpp"
+#include "core/recording.hpp"
 #include "core/simulator.hpp"
 #include "core/stillness.hpp"
 
@@ -234,6 +241,60 @@ TEST(Stillness, ASixteenBitAdcCentredOnItsZero) {
   for (const Sample& s : hold(sensor, Vec3::UnitY(), 0.0, 3.0, rng)) d.push(s);
   EXPECT_EQ(d.status().state, StillState::kStill);
   EXPECT_LT((d.currentRun().mean - sensor.idealReading(Vec3::UnitY())).norm(), 0.002);
+}
+
+// A recording of a tour from a 16-bit ADC centred on 32768 (16384 counts/g), written as a
+// real file in the format given, with a malformed row and a NaN row in the middle.
+std::string writeRecording(const SimulatedTour& proto, bool csv, const std::string& name) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            (name + "-" + std::to_string(::getpid()) + (csv ? ".csv" : ".txt")))
+                               .string();
+  std::ofstream out(path);
+  SimulatedTour tour = proto;
+  if (csv) out << "t,x,y,z,extra\n";
+  Sample s;
+  std::size_t k = 0;
+  char line[160];
+  while (tour.next(s)) {
+    if (++k == 2500) out << (csv ? "12.5,abc,1,2,0\n" : "12.5 abc 1 2\n");
+    if (k == 3700) out << (csv ? "18.5,nan,1,2,0\n" : "18.5 nan 1 2\n");
+    std::snprintf(line, sizeof line, csv ? "%.4f,%.0f,%.0f,%.0f,7\n" : "%.4f %.0f %.0f %.0f\n", s.t,
+                  s.axes[0], s.axes[1], s.axes[2]);
+    out << line;
+  }
+  return path;
+}
+
+TEST(StillWindows, ARecordingFromASixteenBitAdcIsCalibratedWithFreePoses) {
+  auto sensor = SimulatedSensor::adxl345(29);
+  sensor.units.zero = Vec3::Constant(32768.0);
+  sensor.units.sensitivity = 16384.0;
+  sensor.units.range_g = 2.0;
+  sensor.noise_g = 0.004;
+  TourOptions options;
+  options.seed = 30;
+  const SimulatedTour tour(sensor, options);
+  for (bool csv : {true, false}) {
+    const std::string path = writeRecording(tour, csv, "icocal-still-windows");
+    auto reader = RecordingReader::open(path);
+    ASSERT_TRUE(reader) << reader.error().message;
+    const StillWindows found = findStillWindows([&](Sample& s) { return reader->next(s); },
+                                                StillnessOptions{}, sensor.units);
+    std::filesystem::remove(path);
+    EXPECT_EQ(reader->malformedCount(), 2u);
+    ASSERT_EQ(found.windows.size(), 12u) << (csv ? "csv" : "txt");
+    EXPECT_NEAR(found.t_first, 0.0, 1e-9);
+    EXPECT_NEAR(found.t_last, 60.0, 1e-6);
+    auto fit = fitCalibration(found.windows);
+    ASSERT_TRUE(fit) << fit.error().message;
+    const Params truth = sensor.truth.toParams();
+    const Params estimate = fit->calibration.toParams();
+    for (int k = 0; k < kParameterCount; ++k) {
+      EXPECT_LT(std::abs(estimate[k] - truth[k]), 3.0 * fit->standard_errors[k])
+          << kParameterNames[k];
+    }
+    EXPECT_GT(fit->design.d_efficiency, 0.98);
+  }
 }
 
 }  // namespace

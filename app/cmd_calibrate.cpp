@@ -1,0 +1,200 @@
+// `icocal calibrate`: find the still windows of a raw recording (free poses), fit, report.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "app/commands.hpp"
+#include "core/calibration_file.hpp"
+#include "core/fit.hpp"
+#include "core/fit_json.hpp"
+#include "core/recording.hpp"
+#include "core/stillness.hpp"
+
+namespace icocal::cli {
+namespace {
+
+struct CalibrateArgs {
+  std::string input;
+  double scale = 1.0;
+  std::vector<double> zero{0.0};
+  double range_g = INFINITY;
+  double hold_s = StillnessOptions{}.hold_s;
+  double window_s = StillnessOptions{}.window_s;
+  double max_sd_mg = StillnessOptions{}.max_sd_g * 1000.0;
+  std::string method = "geometric";
+  bool json = false;
+  std::string out;
+};
+
+void printReport(const CalibrateArgs& args, const RecordingReader& reader,
+                 const StillWindows& found, std::size_t malformed, const FitResult* fit,
+                 const std::string& error) {
+  const double span = found.t_last - found.t_first;
+  std::printf("Recording %s: %s\n", args.input.c_str(), reader.layout().describe().c_str());
+  std::printf("  %zu samples over %.1f s", reader.samplesRead(), span);
+  if (span > 0 && found.accepted > 1)
+    std::printf(" (%.1f Hz)", static_cast<double>(found.accepted - 1) / span);
+  std::printf("; v = (x − %g) / %g per g\n", args.zero[0], args.scale);
+  const RejectedSamples& r = found.rejected;
+  std::printf(
+      "  rejected: %zu malformed rows, %llu NaN/Inf, %llu time backwards, %llu saturated, "
+      "%llu gaps\n",
+      malformed, static_cast<unsigned long long>(r.non_finite),
+      static_cast<unsigned long long>(r.time_backwards),
+      static_cast<unsigned long long>(r.saturated), static_cast<unsigned long long>(r.gaps));
+  for (const MalformedRow& row : reader.malformedRows())
+    std::printf("    line %zu: %s\n", row.line, row.reason.c_str());
+  std::printf("\nStill windows (each axis SD < %.1f mg over %.2f s, held ≥ %.1f s): %zu\n",
+              args.max_sd_mg, args.window_s, args.hold_s, found.windows.size());
+  std::printf(
+      "     #   t_start     t_end       n     mean x     mean y     mean z (g)  |V|−1 (mg)");
+  std::printf(fit ? "  |A|−1 (mg)\n" : "\n");
+  for (std::size_t k = 0; k < found.windows.size(); ++k) {
+    const Observation& o = found.windows[k];
+    std::printf("  %4zu  %8.2f  %8.2f  %6zu  %9.5f  %9.5f  %9.5f  %10.2f", k + 1, o.t_start,
+                o.t_end, o.samples, o.mean.x(), o.mean.y(), o.mean.z(),
+                (o.mean.norm() - 1.0) * 1000.0);
+    if (fit) std::printf("  %10.2f", geometricResidual(fit->calibration, o.mean) * 1000.0);
+    std::printf("\n");
+  }
+  if (!fit) {
+    std::printf("\nNo calibration: %s\n", error.c_str());
+    return;
+  }
+  const Params p = fit->calibration.toParams();
+  const Params& se = fit->standard_errors;
+  std::printf("\nCalibration A = S (V + O), %s fit of %zu poses (%d iterations)\n",
+              std::string(toString(fit->method)).c_str(), fit->observations, fit->iterations);
+  for (int i = 0; i < 6; ++i)
+    std::printf("  %-3s = %10.6f ± %.6f\n", kParameterNames[i], p(i), se(i));
+  for (int i = 6; i < 9; ++i)
+    std::printf("  %-3s = %9.3f ± %.3f mg\n", kParameterNames[i], 1000 * p(i), 1000 * se(i));
+  std::printf("  D-efficiency (posterior)  %.2f %%\n", 100 * fit->design.d_efficiency);
+  std::printf("  G-efficiency              %.2f %%\n", 100 * fit->design.g_efficiency);
+  std::printf("  MSE of |a| − 1 g          %.3e g² → %.3e g²\n", fit->mse_before_g2,
+              fit->mse_after_g2);
+  std::printf("  RMS of |a| − 1 g          %.2f mg → %.2f mg\n",
+              1000 * std::sqrt(fit->mse_before_g2), 1000 * std::sqrt(fit->mse_after_g2));
+  for (const std::string& w : fit->warnings) std::printf("\nwarning: %s\n", w.c_str());
+}
+
+int runCalibrate(const CalibrateArgs& args) {
+  const auto method = parseFitMethod(args.method);
+  if (!method) {
+    std::fprintf(stderr, "icocal calibrate: unknown method '%s' (geometric, closed, recursive)\n",
+                 args.method.c_str());
+    return 2;
+  }
+  if (!(args.scale > 0) || !std::isfinite(args.scale)) {
+    std::fprintf(stderr, "icocal calibrate: --scale must be a positive number of units per g\n");
+    return 2;
+  }
+  if (args.zero.size() != 1 && args.zero.size() != 3) {
+    std::fprintf(stderr, "icocal calibrate: --zero takes one value, or three (x y z)\n");
+    return 2;
+  }
+  if (!(args.hold_s > 0 && args.window_s > 0 && args.max_sd_mg > 0)) {
+    std::fprintf(stderr, "icocal calibrate: --hold, --window and --max-sd must be positive\n");
+    return 2;
+  }
+  InputUnits units;
+  units.sensitivity = args.scale;
+  units.zero = args.zero.size() == 3 ? Vec3(args.zero[0], args.zero[1], args.zero[2])
+                                     : Vec3::Constant(args.zero[0]);
+  units.range_g = args.range_g;
+  StillnessOptions still;
+  still.hold_s = args.hold_s;
+  still.window_s = args.window_s;
+  still.max_sd_g = args.max_sd_mg / 1000.0;
+
+  auto reader = RecordingReader::open(args.input);
+  if (!reader) {
+    std::fprintf(stderr, "icocal calibrate: %s\n", reader.error().message.c_str());
+    return 1;
+  }
+  const StillWindows found =
+      findStillWindows([&](Sample& s) { return reader->next(s); }, still, units);
+  if (reader->readError()) {
+    std::fprintf(stderr, "icocal calibrate: %s\n", reader->readError()->message.c_str());
+    return 1;
+  }
+  const std::size_t malformed = reader->malformedCount();
+  FitOptions fit_options;
+  fit_options.method = *method;
+  auto fit = fitCalibration(found.windows, fit_options);
+  const std::string error = fit ? std::string() : fit.error().message;
+  const FitResult* result = fit ? &fit.value() : nullptr;
+
+  if (args.json) {
+    nlohmann::json j = result ? fitResultToJson(*result) : nlohmann::json::object();
+    if (!result) j["error"] = error;
+    j["windows"] = found.windows.size();
+    j["rejected_samples"] = found.rejected.total() + malformed;
+    j["rejected_by_cause"] = {{"malformed_rows", malformed},
+                              {"non_finite", found.rejected.non_finite},
+                              {"time_backwards", found.rejected.time_backwards},
+                              {"saturated", found.rejected.saturated},
+                              {"gaps", found.rejected.gaps}};
+    nlohmann::json list = nlohmann::json::array();
+    for (const Observation& o : found.windows) {
+      list.push_back(
+          {{"t_start", o.t_start}, {"t_end", o.t_end}, {"n", o.samples}, {"mean", toJson(o.mean)}});
+    }
+    j["still_windows"] = list;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    printReport(args, *reader, found, malformed, result, error);
+  }
+  if (!result) {
+    if (!args.json) std::fprintf(stderr, "icocal calibrate: cannot calibrate: %s\n", error.c_str());
+    return 1;
+  }
+  if (!args.out.empty()) {
+    SensorIdentity sensor;
+    sensor.name = "recording " + args.input;
+    sensor.transport = "replay";
+    sensor.units = "input units";
+    sensor.input = units;
+    const double span = found.t_last - found.t_first;
+    sensor.rate_hz =
+        span > 0 && found.accepted > 1 ? static_cast<double>(found.accepted - 1) / span : 0.0;
+    auto file = makeCalibrationFile(sensor, *result, found.windows);
+    if (!file) {
+      std::fprintf(stderr, "icocal calibrate: %s\n", file.error().message.c_str());
+      return 1;
+    }
+    auto st = writeCalibrationFile(args.out, *file);
+    if (!st) {
+      std::fprintf(stderr, "icocal calibrate: %s\n", st.error().message.c_str());
+      return 1;
+    }
+    if (!args.json) std::printf("\nWrote %s\n", args.out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void addCalibrateCommand(CLI::App& cli, Run& run) {
+  auto args = std::make_shared<CalibrateArgs>();
+  auto* cmd = cli.add_subcommand(
+      "calibrate",
+      "Calibrate from a raw recording: its still windows become free poses (header t,x,y,z or "
+      "plain 't x y z' rows)");
+  cmd->add_option("--input,-i", args->input, "Recording (CSV or whitespace-separated)")->required();
+  cmd->add_option("--scale", args->scale, "Input units per g (default 1: input in g)");
+  cmd->add_option("--zero", args->zero,
+                  "Zero-g reading in input units, one value or x y z (a 16-bit ADC: 32768)")
+      ->expected(1, 3);
+  cmd->add_option("--range", args->range_g, "Full-scale range in g: readings at it are saturated");
+  cmd->add_option("--hold", args->hold_s, "Seconds a pose must be held still (default 2)");
+  cmd->add_option("--window", args->window_s, "Seconds of the motion window (default 0.5)");
+  cmd->add_option("--max-sd", args->max_sd_mg, "Per-axis SD under which it is still, mg (13)");
+  cmd->add_option("--method", args->method, "geometric (default), closed or recursive");
+  cmd->add_flag("--json", args->json, "Print JSON");
+  cmd->add_option("--out,-o", args->out, "Write the calibration file (*.icocal.json)");
+  cmd->callback([&run, args] { run = [args] { return runCalibrate(*args); }; });
+}
+
+}  // namespace icocal::cli
