@@ -1,3 +1,5 @@
 # Google Benchmark programs: speed figures, never run as tests. Figures go in docs/.
 add_executable(bench_fit bench_fit.cpp)
 target_link_libraries(bench_fit PRIVATE icocal_core benchmark::benchmark icocal_warnings)
+add_executable(bench_pipeline bench_pipeline.cpp)
+target_link_libraries(bench_pipeline PRIVATE icocal_core benchmark::benchmark icocal_warnings)
