@@ -3,6 +3,10 @@ add_executable(icocal
   icocal.cpp
   cmd_design.cpp
   cmd_fit.cpp
+  cmd_apply.cpp
+  cmd_info.cpp
+  cmd_export.cpp
+  cmd_report.cpp
   cmd_calibrate.cpp
   cmd_demo.cpp
 )

@@ -12,6 +12,10 @@ using Run = std::function<int()>;
 
 void addDesignCommand(CLI::App& cli, Run& run);
 void addFitCommand(CLI::App& cli, Run& run);
+void addApplyCommand(CLI::App& cli, Run& run);
+void addInfoCommand(CLI::App& cli, Run& run);
+void addExportCommand(CLI::App& cli, Run& run);
+void addReportCommand(CLI::App& cli, Run& run);
 void addCalibrateCommand(CLI::App& cli, Run& run);
 void addDemoCommand(CLI::App& cli, Run& run);
 

@@ -12,6 +12,10 @@ int main(int argc, char** argv) {
   icocal::cli::Run run;
   icocal::cli::addDesignCommand(cli, run);
   icocal::cli::addFitCommand(cli, run);
+  icocal::cli::addApplyCommand(cli, run);
+  icocal::cli::addInfoCommand(cli, run);
+  icocal::cli::addExportCommand(cli, run);
+  icocal::cli::addReportCommand(cli, run);
   icocal::cli::addCalibrateCommand(cli, run);
   icocal::cli::addDemoCommand(cli, run);
 

@@ -7,6 +7,7 @@ add_library(icocal_core STATIC
   recording.cpp
   calibration_file.cpp
   export.cpp
+  report.cpp
   simulator.cpp
   stillness.cpp
   session.cpp

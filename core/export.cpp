@@ -1,8 +1,14 @@
 #include "core/export.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cassert>
+#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 namespace icocal {
 namespace {
@@ -119,20 +125,181 @@ std::string observationsCsv(const CalibrationFile& f) {
   out +=
       "target,x,y,z,cov_xx,cov_xy,cov_xz,cov_yy,cov_yz,cov_zz,samples,t_start,t_end,"
       "temperature,residual_mg\n";
-  char buf[1024];
+  // Shortest decimal forms that read back to the same doubles.
+  const auto put = [&out](double v, char after) {
+    char buf[32];
+    out.append(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+    out += after;
+  };
   for (const Observation& o : f.observations) {
     const Mat3& c = o.covariance;
-    const double residual_mg = (f.fit.calibration.apply(o.mean).norm() - 1.0) * 1000.0;
-    std::string temperature = std::isnan(o.temperature) ? "" : format("%.17g", o.temperature);
-    std::snprintf(buf, sizeof buf,
-                  "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%zu,%.17g,%.17g,%s,"
-                  "%.17g\n",
-                  o.target, o.mean(0), o.mean(1), o.mean(2), c(0, 0), c(0, 1), c(0, 2), c(1, 1),
-                  c(1, 2), c(2, 2), o.samples, o.t_start, o.t_end, temperature.c_str(),
-                  residual_mg);
-    out += buf;
+    out += std::to_string(o.target) + ',';
+    for (double v :
+         {o.mean(0), o.mean(1), o.mean(2), c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2), c(2, 2)})
+      put(v, ',');
+    out += std::to_string(o.samples) + ',';
+    put(o.t_start, ',');
+    put(o.t_end, ',');
+    if (!std::isnan(o.temperature))
+      put(o.temperature, ',');
+    else
+      out += ',';
+    put((f.fit.calibration.apply(o.mean).norm() - 1.0) * 1000.0, '\n');
   }
   return out;
+}
+
+namespace {
+
+// Output buffer of applyCalibrationToRecording, flushed to a file descriptor.
+class OutputBuffer {
+ public:
+  static constexpr std::size_t kBytes = std::size_t{1} << 20;
+  static constexpr std::size_t kRowMax = 256;  ///< room one row can need
+
+  explicit OutputBuffer(int fd) : fd_(fd), data_(kBytes) {}
+
+  char* cursor() { return data_.data() + used_; }
+  void advance(char* p) { used_ = std::size_t(p - data_.data()); }
+  bool nearlyFull() const { return used_ + kRowMax > kBytes; }
+  std::uint64_t written() const { return written_; }
+
+  // Writes the buffer out; false on a write error (errno set).
+  bool flush() {
+    std::size_t done = 0;
+    while (done < used_) {
+      const ssize_t n = ::write(fd_, data_.data() + done, used_ - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return false;
+      done += std::size_t(n);
+    }
+    written_ += used_;
+    used_ = 0;
+    return true;
+  }
+
+ private:
+  int fd_;
+  std::vector<char> data_;
+  std::size_t used_ = 0;
+  std::uint64_t written_ = 0;
+};
+
+char* putShortest(char* p, double v) {
+  return std::to_chars(p, p + 32, v).ptr;
+}
+char* putShortest(char* p, float v) {
+  return std::to_chars(p, p + 32, v).ptr;
+}
+// Fixed point with 9 decimals ("%.9f"): a few times faster than printf-style formatting. Values
+// of 9e9 or more (never an acceleration in g) fall back to 9 significant digits.
+char* putFixed9(char* p, double v) {
+  if (!(std::abs(v) < 9.0e9)) return std::to_chars(p, p + 32, v, std::chars_format::general, 9).ptr;
+  const double scaled = v * 1e9;
+  long long n = static_cast<long long>(scaled < 0 ? scaled - 0.5 : scaled + 0.5);
+  if (n < 0) {
+    *p++ = '-';
+    n = -n;
+  }
+  auto u = static_cast<unsigned long long>(n);
+  p = std::to_chars(p, p + 24, u / 1000000000ull).ptr;
+  *p++ = '.';
+  // Nine fraction digits, two at a time (32-bit divisions by constants are multiplications).
+  static constexpr char kPairs[] =
+      "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+      "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+      "8081828384858687888990919293949596979899";
+  auto fraction = static_cast<std::uint32_t>(u % 1000000000ull);
+  for (int i = 7; i >= 1; i -= 2) {
+    const std::uint32_t pair = fraction % 100;
+    fraction /= 100;
+    p[i] = kPairs[2 * pair];
+    p[i + 1] = kPairs[2 * pair + 1];
+  }
+  p[0] = char('0' + fraction);
+  return p + 9;
+}
+
+}  // namespace
+
+Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& cal, RecordingReader& input,
+                                                 const std::string& output_path,
+                                                 const ApplyProgress& progress) {
+  const bool to_stdout = output_path == "-";
+  const std::string tmp = output_path + ".tmp." + std::to_string(::getpid());
+  const int fd = to_stdout ? STDOUT_FILENO
+                           : ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return Error{"cannot write " + tmp + ": " + std::strerror(errno)};
+  const auto fail = [&](std::string message) -> Result<ApplySummary> {
+    if (!to_stdout) {
+      ::close(fd);
+      ::unlink(tmp.c_str());
+    }
+    return Error{std::move(message)};
+  };
+
+  OutputBuffer out(fd);
+  const bool with_temperature = input.layout().temperature_column >= 0;
+  {
+    const std::string_view header = with_temperature ? "t,x,y,z,temperature\n" : "t,x,y,z\n";
+    char* p = out.cursor();
+    std::memcpy(p, header.data(), header.size());
+    out.advance(p + header.size());
+  }
+  ApplySummary summary;
+  const double range = cal.sensor.input.range_g;
+  Sample s;
+  while (input.next(s)) {
+    const Vec3 v = cal.sensor.input.toG(s);
+    const Vec3 a = cal.fit.calibration.apply(v);
+    if (s.saturated() || v.cwiseAbs().maxCoeff() >= range) {
+      if (summary.saturated++ == 0) summary.first_saturated_line = input.line();
+    }
+    char* p = out.cursor();
+    p = putShortest(p, s.t);
+    *p++ = ',';
+    p = putFixed9(p, a(0));
+    *p++ = ',';
+    p = putFixed9(p, a(1));
+    *p++ = ',';
+    p = putFixed9(p, a(2));
+    if (with_temperature) {
+      *p++ = ',';
+      if (s.hasTemperature()) p = putShortest(p, s.temperature);
+    }
+    *p++ = '\n';
+    out.advance(p);
+    ++summary.samples;
+    if (out.nearlyFull()) {
+      if (!out.flush())
+        return fail("cannot write " + (to_stdout ? std::string("standard output") : tmp) + ": " +
+                    std::strerror(errno));
+      if (progress) progress(input, out.written());
+    }
+  }
+  if (input.readError()) return fail(input.readError()->message);
+  if (!out.flush())
+    return fail("cannot write " + (to_stdout ? std::string("standard output") : tmp) + ": " +
+                std::strerror(errno));
+  if (progress) progress(input, out.written());
+  if (!to_stdout) {
+    if (::close(fd) != 0) {
+      const std::string why = std::strerror(errno);
+      ::unlink(tmp.c_str());
+      return Error{"cannot write " + tmp + ": " + why};
+    }
+    if (std::rename(tmp.c_str(), output_path.c_str()) != 0) {
+      const std::string why = std::strerror(errno);
+      ::unlink(tmp.c_str());
+      return Error{"cannot rename " + tmp + " to " + output_path + ": " + why};
+    }
+  }
+  summary.malformed = input.malformedCount();
+  summary.malformed_rows = input.malformedRows();
+  summary.last_line_unterminated = input.lastLineUnterminated();
+  summary.bytes_in = input.bytesRead();
+  summary.bytes_out = out.written();
+  return summary;
 }
 
 }  // namespace icocal

@@ -2,10 +2,14 @@
 // as CSV (docs/calibration-file.md, "Exports").
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/calibration_file.hpp"
+#include "core/recording.hpp"
 #include "core/result.hpp"
 
 namespace icocal {
@@ -26,7 +30,35 @@ bool isValidCPrefix(std::string_view prefix);
 /// `#` comment lines with provenance, then the header
 /// target,x,y,z,cov_xx,cov_xy,cov_xz,cov_yy,cov_yz,cov_zz,samples,t_start,t_end,temperature,
 /// residual_mg — x,y,z the mean uncalibrated acceleration V (g), cov_* its covariance (g²),
-/// t in s, temperature in °C (empty when unknown), residual |S(V+O)| − 1 in mg; numbers %.17g.
+/// t in s, temperature in °C (empty when unknown), residual |S(V+O)| − 1 in mg; numbers in the
+/// shortest form that reads back to the same double.
 std::string observationsCsv(const CalibrationFile& file);
+
+/// What applying a calibration to a recording did.
+struct ApplySummary {
+  std::size_t samples = 0;                   ///< rows written
+  std::size_t malformed = 0;                 ///< input rows skipped (RecordingReader)
+  std::vector<MalformedRow> malformed_rows;  ///< the first few, with line numbers
+  std::size_t saturated = 0;                 ///< samples with an axis at or beyond the range
+  std::size_t first_saturated_line = 0;      ///< line of the first of them, 0 when none
+  bool last_line_unterminated = false;       ///< the input's last line had no line end
+  std::uint64_t bytes_in = 0;
+  std::uint64_t bytes_out = 0;
+};
+
+/// Called now and then while applying (about every 1 MiB of output), for a progress bar.
+using ApplyProgress = std::function<void(const RecordingReader& input, std::uint64_t bytes_out)>;
+
+/// Calibrates every sample of a recording, streaming in constant memory: raw → g with the
+/// file's nominal sensitivity and zero, then A = S (V + O). Writes CSV `t,x,y,z` (plus
+/// `temperature` when the input has it): t as read (shortest round-trip form; the row index
+/// when the input has no time column), x, y, z in g with 9 decimals (%.9f: 1 ng steps, far
+/// below any accelerometer's noise), temperature as read. Malformed input rows are skipped and
+/// counted. The output goes to a temporary file renamed to output_path at the end, so a failed
+/// run leaves no partial file ("-" writes to standard output directly).
+Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& calibration,
+                                                 RecordingReader& input,
+                                                 const std::string& output_path,
+                                                 const ApplyProgress& progress = {});
 
 }  // namespace icocal

@@ -1,0 +1,23 @@
+// A printable, self-contained HTML report of a calibration file for a clinician: device, date,
+// verdict with its reasons, the parameters with standard errors and units, the pose coverage on
+// the sphere and the residual per pose as inline SVG. No external resources: it opens offline
+// and prints (or saves as PDF) from any browser.
+#pragma once
+
+#include <string>
+
+#include "core/calibration_file.hpp"
+#include "core/session.hpp"
+
+namespace icocal {
+
+/// The verdict on a stored calibration, by the same thresholds as a capture session
+/// (D-efficiency, RMS of the residuals, standard error of each parameter; docs/capture.md).
+/// Outliers are not judged: the file does not keep leave-one-out fits.
+Verdict judgeCalibration(const CalibrationFile& file, const VerdictThresholds& thresholds = {});
+
+/// The report page. `source_name` (the file name, shown on the page) may be empty.
+std::string calibrationReportHtml(const CalibrationFile& file, const std::string& source_name = "",
+                                  const VerdictThresholds& thresholds = {});
+
+}  // namespace icocal
