@@ -123,12 +123,28 @@ int runCalibrate(const CalibrateArgs& args) {
   FitOptions fit_options;
   fit_options.method = *method;
   auto fit = fitCalibration(found.windows, fit_options);
-  const std::string error = fit ? std::string() : fit.error().message;
+  std::string error = fit ? std::string() : fit.error().message;
+  // Still poses read about 1 g. Far from it, the units are wrong, not the sensor.
+  double mean_norm = 0.0;
+  for (const Observation& o : found.windows) mean_norm += o.mean.norm();
+  if (!found.windows.empty()) mean_norm /= static_cast<double>(found.windows.size());
+  std::string hint;
+  if (!found.windows.empty() && (mean_norm > 1.5 || mean_norm < 0.5)) {
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "The still windows read %.3g g on average, not about 1 g: check --scale (input "
+                  "units per g) and --zero (the zero-g reading; 32768 for a 16-bit ADC centred "
+                  "on it).",
+                  mean_norm);
+    hint = text;
+    if (!fit) error = hint + " " + error;
+  }
   const FitResult* result = fit ? &fit.value() : nullptr;
 
   if (args.json) {
     nlohmann::json j = result ? fitResultToJson(*result) : nlohmann::json::object();
     if (!result) j["error"] = error;
+    if (!hint.empty()) j["hint"] = hint;
     j["windows"] = found.windows.size();
     j["rejected_samples"] = found.rejected.total() + malformed;
     j["rejected_by_cause"] = {{"malformed_rows", malformed},
@@ -145,6 +161,7 @@ int runCalibrate(const CalibrateArgs& args) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     printReport(args, *reader, found, malformed, result, error);
+    if (result && !hint.empty()) std::printf("\nwarning: %s\n", hint.c_str());
   }
   if (!result) {
     if (!args.json) std::fprintf(stderr, "icocal calibrate: cannot calibrate: %s\n", error.c_str());
