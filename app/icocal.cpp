@@ -12,6 +12,10 @@ int main(int argc, char** argv) {
   icocal::cli::Run run;
   icocal::cli::addDesignCommand(cli, run);
   icocal::cli::addFitCommand(cli, run);
+#ifdef ICOCAL_WITH_DEVICES
+  icocal::cli::addDevicesCommand(cli, run);
+  icocal::cli::addStreamCommand(cli, run);
+#endif
   icocal::cli::addApplyCommand(cli, run);
   icocal::cli::addInfoCommand(cli, run);
   icocal::cli::addExportCommand(cli, run);
