@@ -412,6 +412,18 @@ void Session::recompute() {
                         format("%.0f %%", th.min_d_efficiency * 100.0) + ": the poses do not " +
                         "cover the sphere well enough";
       if (s.next_target) msg += "; take " + targetName(*s.next_target) + " next";
+      // Poses taken before the first fit were matched on the uncalibrated direction: now
+      // that it is calibrated, name those that really lie far from their target.
+      std::string far;
+      for (std::size_t i = 0; i < s.poses.size(); ++i) {
+        const PoseReport& p = s.poses[i];
+        if (p.target_angle_deg > options_.target_tolerance_deg) {
+          far += (far.empty() ? "" : ", ") + std::to_string(i + 1) + " (" +
+                 format("%.0f°", p.target_angle_deg) + " from " + targetName(p.observation.target) +
+                 ")";
+        }
+      }
+      if (!far.empty()) msg += "; retake the poses far from their target: " + far;
       fails.push_back(msg + ".");
     } else {
       passes.push_back("D-efficiency " + d_eff + " ≥ " +

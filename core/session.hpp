@@ -47,7 +47,7 @@ struct SessionOptions {
   StillnessOptions stillness;
   CaptureMode mode = CaptureMode::kAuto;
   /// Largest angle between the calibrated live direction and a target for auto-capture (°).
-  double target_tolerance_deg = 15.0;
+  double target_tolerance_deg = 10.0;
   /// The same before the first fit, on the uncalibrated direction: datasheet offsets and
   /// sensitivities alone can tilt it by up to ~20° (°).
   double uncalibrated_tolerance_deg = 25.0;

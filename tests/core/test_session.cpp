@@ -5,6 +5,9 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
+
+#include <Eigen/Geometry>
 
 #include "core/session.hpp"
 #include "core/simulator.hpp"
@@ -235,6 +238,39 @@ TEST(Session, ObservationsFromElsewhereAreChecked) {
   o.target = 2;
   EXPECT_TRUE(session.addObservation(o));
   EXPECT_FALSE(session.addObservation(o));  // target 2 twice
+}
+
+TEST(Session, PosesFarFromTheirTargetsLowerTheDesignAndAreNamed) {
+  // Every pose 20° off its target (accepted before the first fit, on the raw direction, with
+  // the wider tolerance): the design is worse and the verdict says which poses to retake.
+  const auto sensor = SimulatedSensor::adxl345(15);
+  Session session(identityOf(sensor));
+  const auto& targets = icosahedronTargets();
+  double t = 0.0;
+  for (int k = 0; k < kTargetCount; ++k) {
+    const Vec3 x = targets[static_cast<std::size_t>(k)];
+    const Vec3 axis = x.cross(k % 2 ? Vec3::UnitX() : Vec3::UnitY()).normalized();
+    const Vec3 off = Eigen::AngleAxisd(20.0 * std::numbers::pi / 180.0, axis) * x;
+    Observation o;
+    o.mean = sensor.idealReading(off);
+    o.covariance = Mat3::Identity() * 1e-7;
+    o.samples = 200;
+    o.t_start = t;
+    o.t_end = t + 2.0;
+    o.target = k;
+    t += 5.0;
+    ASSERT_TRUE(session.addObservation(o));
+  }
+  const SessionSnapshot& snap = session.snapshot();
+  ASSERT_TRUE(snap.fit.has_value());
+  EXPECT_LT(snap.fit->design.d_efficiency, session.options().verdict.min_d_efficiency)
+      << snap.fit->design.d_efficiency;
+  for (const PoseReport& p : snap.poses) EXPECT_NEAR(p.target_angle_deg, 20.0, 0.5);
+  EXPECT_FALSE(snap.verdict.good_enough);
+  ASSERT_FALSE(snap.verdict.reasons.empty());
+  EXPECT_NE(snap.verdict.reasons[0].find("retake the poses far from their target"),
+            std::string::npos)
+      << snap.verdict.reasons[0];
 }
 
 }  // namespace
