@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
   cli.add_option("--idle-report", o.idle_report_s,
                  "idle S seconds with nothing changing, print the CPU time used, exit")
       ->check(CLI::NonNegativeNumber);
+  cli.add_option("--msaa", o.msaa_samples, "multisampling of the 3D views: 1 (off), 2, 4 or 8")
+      ->check(CLI::IsMember({1, 2, 4, 8}));
   CLI11_PARSE(cli, argc, argv);
   if (!size.empty()) {
     int w = 0, h = 0;

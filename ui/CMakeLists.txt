@@ -50,9 +50,17 @@ add_library(icocal_ui STATIC
   layout.cpp
   theme.cpp
   input.cpp
+  sphere_model.cpp
   capture_controller.cpp
+  widgets.cpp
   menu_bar.cpp
+  device_panel.cpp
+  capture_panel.cpp
   sphere_view.cpp
+  device_view.cpp
+  results_panel.cpp
+  export_panel.cpp
+  guide_overlay.cpp
   panels.cpp
   app.cpp
 )

@@ -140,6 +140,7 @@ void App::loadSettings() {
   auto loaded = icocal::ui::loadSettings(settings_path_);
   if (loaded) {
     state_.settings = *loaded;
+    state_.show_guide = !state_.settings.first_run_guide_done;
   } else {
     std::fprintf(stderr, "icocal-app: %s\n", loaded.error().message.c_str());
     state_.notice = loaded.error().message;
@@ -204,7 +205,7 @@ Status App::initialiseWindow() {
   if (!mesh_text) return Error{"the body mesh is not embedded: rebuild icocal_ui"};
   auto mesh = parseObj(*mesh_text);
   if (!mesh) return Error{"assets/meshes/wearable.obj: " + mesh.error().message};
-  auto renderer = GlRenderer::create(sources, *mesh, 4);
+  auto renderer = GlRenderer::create(sources, *mesh, options_.msaa_samples);
   if (!renderer) return renderer.error();
   renderer_ = std::move(*renderer);
   panels_ = makePanels(*renderer_);
@@ -262,6 +263,34 @@ void App::frame() {
   glViewport(0, 0, fb_w, fb_h);
   glClearColor(kWindowBackground[0], kWindowBackground[1], kWindowBackground[2], 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
+  // Panel backgrounds as scissored clears, then the 3D views as blits, then ImGui on top.
+  const float sx = io.DisplayFramebufferScale.x, sy = io.DisplayFramebufferScale.y;
+  auto toPixels = [&](const Rect& r, int& x, int& y, int& w, int& h) {
+    x = static_cast<int>(r.x * sx);
+    w = static_cast<int>(r.w * sx);
+    h = static_cast<int>(r.h * sy);
+    y = fb_h - static_cast<int>(r.y * sy) - h;
+  };
+  glEnable(GL_SCISSOR_TEST);
+  glClearColor(kPanelBackground[0], kPanelBackground[1], kPanelBackground[2], 1.0f);
+  const Layout& l = state_.layout;
+  for (const Rect* r : {&l.device_panel, &l.capture_panel, &l.sphere_view, &l.device_view,
+                        &l.results_panel, &l.export_panel}) {
+    int x, y, w, h;
+    toPixels(*r, x, y, w, h);
+    glScissor(x, y, w, h);
+    glClear(GL_COLOR_BUFFER_BIT);
+  }
+  glDisable(GL_SCISSOR_TEST);
+  for (const ViewBlit& b : state_.view_blits) {
+    int x, y, w, h;
+    toPixels(b.rect, x, y, w, h);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, b.framebuffer);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBlitFramebuffer(0, 0, b.width, b.height, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  state_.view_blits.clear();
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 }
 

@@ -1,10 +1,14 @@
-// The one state of the app, passed by reference to every panel each frame.
+// The one state of the app, passed by reference to every panel each frame. Panels read it
+// and record requests; the CaptureController carries the requests out after the panels.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/calibration_file.hpp"
+#include "core/session.hpp"
 #include "ui/heat_map.hpp"
 #include "ui/layout.hpp"
 #include "ui/settings.hpp"
@@ -13,27 +17,100 @@
 
 namespace icocal::ui {
 
-/// Everything the panels read and the actions they ask for.
+/// Something the user asked for, with its argument when it has one.
+struct Request {
+  Action action;
+  std::string text;  ///< kConnect: spec; kStartRecording/kExport/kLoadCalibration: path
+  int index = -1;    ///< kRetake: target; kExport: ExportFormat
+};
+
+/// A source the Device panel offers.
+struct SourceChoice {
+  std::string spec;   ///< what openSource() takes
+  std::string label;  ///< "simulated ADXL345", "μ-IMU HID 1209:a345 (SN0001)"
+  std::string note;   ///< why it cannot be used, or "" when it can
+};
+
+/// The connected source as the Device panel shows it.
+struct DeviceStatusView {
+  bool connected = false;
+  bool is_simulator = false;
+  std::string spec;
+  std::string name;
+  std::string transport;
+  std::string serial;
+  std::string status = "closed";  ///< closed, open, streaming, disconnected, ended, failed
+  std::string message;            ///< the source's last error, "" when all is well
+  double nominal_rate_hz = 0.0;
+  double measured_rate_hz = 0.0;  ///< from the timestamps of the last second
+  std::uint64_t samples = 0;
+  std::uint64_t dropped = 0;  ///< gaps + ring-buffer overflow
+  std::uint64_t malformed = 0;
+  std::uint64_t reconnects = 0;
+  bool recording = false;
+  std::string recording_path;
+  std::size_t recorded = 0;
+};
+
+/// Formats of the Export panel.
+enum class ExportFormat { kCalibrationFile = 0, kCHeader = 1, kObservationsCsv = 2 };
+
+/// A calibration loaded from a file to check it live.
+struct LoadedCalibration {
+  std::string path;
+  CalibrationFile file;
+  double live_norm_g = NAN;          ///< |A| of the live reading under it (g)
+  double live_uncalibrated_g = NAN;  ///< |V| of the same reading with nominal units only (g)
+};
+
+/// A 3D view's image to copy onto the window at rect before ImGui draws over it (a blit is
+/// far cheaper than a textured quad on a software renderer).
+struct ViewBlit {
+  std::uint32_t framebuffer = 0;
+  int width = 0, height = 0;  ///< image size (framebuffer pixels)
+  Rect rect;                  ///< where, in window coordinates
+};
+
+/// Everything the panels read and the requests they make.
 struct AppState {
   Settings settings;
   float scale = 1.0f;  ///< UI scale (monitor content scale or the setting)
   Layout layout;
   double time_s = 0.0;  ///< seconds since start
 
+  SessionSnapshot snapshot;  ///< copied from the session each frame
+  SensorIdentity device_identity;
+  DeviceStatusView device;
+  std::vector<SourceChoice> sources;
+  bool demo_tour = false;
+  std::optional<LoadedCalibration> loaded;
+  std::string export_message;  ///< result of the last save
+  bool export_ok = false;
+  std::string default_export_stem;  ///< device_serial_date
+
   SphereModel sphere;
   HeatMap heat;                       ///< cached heat map of sphere.design
-  std::uint64_t design_revision = 0;  ///< bumped whenever sphere.design changes
+  std::uint64_t design_revision = 0;  ///< changes whenever sphere.design changes
   std::uint64_t heat_revision = ~std::uint64_t{0};
 
-  std::vector<Action> actions;  ///< asked for this frame (shortcuts and buttons)
+  std::vector<Request> requests;     ///< made this frame (shortcuts and buttons)
+  std::vector<ViewBlit> view_blits;  ///< 3D images to copy onto the window this frame
   bool show_help = false;
   bool show_guide = false;
   bool animating = false;  ///< a panel wants the next frame soon (drag, streaming)
   bool quit = false;       ///< leave the main loop (settings and session are kept)
-  std::string notice;      ///< one-line message for the status bar
+  std::string notice;      ///< one-line message in the menu bar
+  double notice_until_s = 0.0;
 
-  /// Asks for an action (applied by the app after the panels are drawn).
-  void request(Action a) { actions.push_back(a); }
+  /// Asks for an action (carried out after the panels are drawn).
+  void request(Action a, std::string text = {}, int index = -1) {
+    requests.push_back({a, std::move(text), index});
+  }
+  /// Shows a message in the menu bar for a few seconds.
+  void say(std::string message, double seconds = 6.0) {
+    notice = std::move(message);
+    notice_until_s = time_s + seconds;
+  }
   /// Heat map of the current design, recomputed only when the design changed.
   const HeatMap& heatMap() {
     if (heat_revision != design_revision) {

@@ -98,7 +98,7 @@ RenderedImage OffscreenTarget::end() {
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo_);
   glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  return {static_cast<std::uintptr_t>(texture_), width_, height_};
+  return {static_cast<std::uintptr_t>(texture_), resolve_fbo_, width_, height_};
 }
 
 GpuMesh::~GpuMesh() {
@@ -154,7 +154,31 @@ Result<std::unique_ptr<GlRenderer>> GlRenderer::create(const ShaderSources& sour
   r->sphere_program_ = std::move(*sphere);
   r->line_program_ = std::move(*line);
   r->body_program_ = std::move(*body_program);
-  r->sphere_.upload(icosphere(5));
+  r->sphere_mesh_ = icosphere(5);
+  {
+    const TriangleMesh& m = r->sphere_mesh_;
+    glGenVertexArrays(1, &r->sphere_vao_);
+    glBindVertexArray(r->sphere_vao_);
+    glGenBuffers(1, &r->sphere_vbo_);
+    glBindBuffer(GL_ARRAY_BUFFER, r->sphere_vbo_);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.positions.size() * sizeof(float)),
+                 m.positions.data(), GL_STATIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+    glGenBuffers(1, &r->sphere_values_vbo_);
+    glBindBuffer(GL_ARRAY_BUFFER, r->sphere_values_vbo_);
+    r->sphere_values_.assign(m.vertexCount(), 0.0f);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(r->sphere_values_.size() * sizeof(float)),
+                 r->sphere_values_.data(), GL_DYNAMIC_DRAW);
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
+    glGenBuffers(1, &r->sphere_ibo_);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->sphere_ibo_);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                 static_cast<GLsizeiptr>(m.indices.size() * sizeof(std::uint32_t)),
+                 m.indices.data(), GL_STATIC_DRAW);
+    glBindVertexArray(0);
+  }
   r->body_.upload(body);
   r->bar_.upload(unitBox());
 
@@ -202,6 +226,10 @@ Result<std::unique_ptr<GlRenderer>> GlRenderer::create(const ShaderSources& sour
 }
 
 GlRenderer::~GlRenderer() {
+  if (sphere_ibo_) glDeleteBuffers(1, &sphere_ibo_);
+  if (sphere_values_vbo_) glDeleteBuffers(1, &sphere_values_vbo_);
+  if (sphere_vbo_) glDeleteBuffers(1, &sphere_vbo_);
+  if (sphere_vao_) glDeleteVertexArrays(1, &sphere_vao_);
   if (line_vbo_) glDeleteBuffers(1, &line_vbo_);
   if (line_vao_) glDeleteVertexArrays(1, &line_vao_);
 }
@@ -221,6 +249,11 @@ void GlRenderer::drawLines(const std::vector<float>& vertices, const glm::mat4& 
 
 RenderedImage GlRenderer::renderSphere(const SphereScene& scene, const OrbitCamera& camera,
                                        int width, int height) {
+  const SphereKey key{camera.yaw_deg, camera.pitch_deg,    camera.distance, camera.fov_y_deg, width,
+                      height,         scene.heat_revision, scene.grid,      scene.axes};
+  if (sphere_key_ && *sphere_key_ == key)
+    return sphere_image_;  // nothing changed: the last image is still right
+  sphere_key_ = key;
   sphere_target_.begin(width, height, samples_);
   const glm::mat4 vp =
       camera.projection(static_cast<float>(width) / static_cast<float>(height)) * camera.view();
@@ -232,29 +265,30 @@ RenderedImage GlRenderer::renderSphere(const SphereScene& scene, const OrbitCame
   glUseProgram(p.id());
   glUniformMatrix4fv(p.uniform("u_view_projection"), 1, GL_FALSE, glm::value_ptr(vp));
   const HeatMap& h = scene.heat;
-  glUniform1i(p.uniform("u_mode"), h.mode == HeatMap::Mode::kPredictionVariance ? 0
-                                   : h.mode == HeatMap::Mode::kCoverage         ? 1
-                                                                                : 2);
-  float minv[81];
-  for (int i = 0; i < 9; ++i)
-    for (int j = 0; j < 9; ++j) minv[i * 9 + j] = static_cast<float>(h.moment_inverse(i, j));
-  glUniform1fv(p.uniform("u_moment_inverse"), 81, minv);
-  std::vector<float> poses;
-  for (const Vec3& d : h.poses)
-    poses.insert(poses.end(),
-                 {static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z())});
-  glUniform1i(p.uniform("u_pose_count"), static_cast<GLint>(h.poses.size()));
-  if (!poses.empty())
-    glUniform3fv(p.uniform("u_poses"), static_cast<GLsizei>(h.poses.size()), poses.data());
-  glUniform1f(p.uniform("u_scale_min"), static_cast<float>(h.scale_min));
-  glUniform1f(p.uniform("u_scale_max"), static_cast<float>(h.scale_max));
+  if (scene.heat_revision != sphere_values_revision_) {
+    // d(x, ξ) (or the angle to the nearest pose) at every vertex, on the colour scale.
+    const TriangleMesh& m = sphere_mesh_;
+    for (std::size_t v = 0; v < m.vertexCount() && h.mode != HeatMap::Mode::kNone; ++v) {
+      const Vec3 x(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
+      sphere_values_[v] = h.normalised(h.valueAt(x));
+    }
+    glBindBuffer(GL_ARRAY_BUFFER, sphere_values_vbo_);
+    glBufferSubData(GL_ARRAY_BUFFER, 0,
+                    static_cast<GLsizeiptr>(sphere_values_.size() * sizeof(float)),
+                    sphere_values_.data());
+    sphere_values_revision_ = scene.heat_revision;
+  }
+  glUniform1i(p.uniform("u_mode"), h.mode == HeatMap::Mode::kNone ? 0 : 1);
   const auto& stops = ColourScale::stops();
   std::vector<float> stop_values;
-  for (const Rgb& s : stops) stop_values.insert(stop_values.end(), {s.r, s.g, s.b});
+  for (const Rgb& c : stops) stop_values.insert(stop_values.end(), {c.r, c.g, c.b});
   glUniform1i(p.uniform("u_stop_count"), ColourScale::kStopCount);
   glUniform3fv(p.uniform("u_stops"), ColourScale::kStopCount, stop_values.data());
   glUniform3f(p.uniform("u_plain_colour"), 0.23f, 0.25f, 0.30f);
-  sphere_.draw();
+  glBindVertexArray(sphere_vao_);
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(sphere_mesh_.indices.size()), GL_UNSIGNED_INT,
+                 nullptr);
+  glBindVertexArray(0);
   glDisable(GL_CULL_FACE);
 
   glEnable(GL_BLEND);
@@ -272,7 +306,8 @@ RenderedImage GlRenderer::renderSphere(const SphereScene& scene, const OrbitCame
   }
   glDisable(GL_BLEND);
   glDisable(GL_DEPTH_TEST);
-  return sphere_target_.end();
+  sphere_image_ = sphere_target_.end();
+  return sphere_image_;
 }
 
 glm::mat4 DeviceScene::viewProjection(float aspect) const {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 
 #include "ui/geometry.hpp"
 #include "ui/renderer.hpp"
@@ -63,7 +64,22 @@ class GlRenderer final : public Renderer {
 
   int samples_ = 4;
   ShaderProgram sphere_program_, line_program_, body_program_;
-  GpuMesh sphere_, body_, bar_;
+  GpuMesh body_, bar_;
+  // The sphere: positions fixed, heat values refreshed when the heat map changes.
+  TriangleMesh sphere_mesh_;
+  GLuint sphere_vao_ = 0, sphere_vbo_ = 0, sphere_values_vbo_ = 0, sphere_ibo_ = 0;
+  std::uint64_t sphere_values_revision_ = ~std::uint64_t{0};
+  std::vector<float> sphere_values_;
+  // The last sphere image and what it showed: redrawn only when one of these changes.
+  struct SphereKey {
+    float yaw = 0, pitch = 0, distance = 0, fov = 0;
+    int width = 0, height = 0;
+    std::uint64_t heat_revision = 0;
+    bool grid = false, axes = false;
+    bool operator==(const SphereKey&) const = default;
+  };
+  std::optional<SphereKey> sphere_key_;
+  RenderedImage sphere_image_;
   GLuint line_vao_ = 0, line_vbo_ = 0;
   std::vector<float> grid_lines_;
   OffscreenTarget sphere_target_, device_target_;

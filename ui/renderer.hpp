@@ -19,8 +19,9 @@ namespace icocal::ui {
 /// What the sphere view's 3D pass draws (markers and labels are 2D overlays on top).
 struct SphereScene {
   HeatMap heat;
-  bool grid = true;  ///< latitude/longitude lines every 30°
-  bool axes = true;  ///< sensor X (red), Y (green), Z (blue) through the sphere
+  std::uint64_t heat_revision = 0;  ///< changes whenever heat changes (values are cached)
+  bool grid = true;                 ///< latitude/longitude lines every 30°
+  bool axes = true;                 ///< sensor X (red), Y (green), Z (blue) through the sphere
 };
 
 /// One drawing of the wearable's body.
@@ -48,6 +49,7 @@ inline constexpr float kBodyAxisLength = 1.25f;
 /// An image the renderer drew, as ImGui's texture id (the GL texture name), with its size.
 struct RenderedImage {
   std::uintptr_t texture = 0;
+  std::uint32_t framebuffer = 0;  ///< GL framebuffer holding the image (for a blit)
   int width = 0;
   int height = 0;
 };

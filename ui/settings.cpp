@@ -17,6 +17,14 @@ std::string configDirectory() {
   return ".icocal";
 }
 
+std::string stateDirectory() {
+  if (const char* xdg = std::getenv("XDG_STATE_HOME"); xdg != nullptr && xdg[0] == '/')
+    return std::string(xdg) + "/icocal";
+  if (const char* home = std::getenv("HOME"); home != nullptr && home[0] != '\0')
+    return std::string(home) + "/.local/state/icocal";
+  return ".icocal";
+}
+
 Result<Settings> loadSettings(const std::string& path) {
   Settings s;
   std::ifstream in(path);

@@ -29,6 +29,9 @@ struct Settings {
 /// $XDG_CONFIG_HOME/icocal, or $HOME/.config/icocal.
 std::string configDirectory();
 
+/// $XDG_STATE_HOME/icocal, or $HOME/.local/state/icocal: where the session journal lives.
+std::string stateDirectory();
+
 /// Reads settings from a JSON file; a missing file gives defaults, a corrupt one an error
 /// (the caller keeps defaults and says so). Unknown keys are ignored.
 Result<Settings> loadSettings(const std::string& path);

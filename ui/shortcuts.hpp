@@ -17,6 +17,19 @@ enum class Action {
   kSaveCalibration,    ///< Ctrl+S
   kToggleHelp,         ///< F1 or ?
   kQuit,               ///< Ctrl+Q
+  // Requests from buttons (no key of their own).
+  kConnect,            ///< open the source Request::text
+  kDisconnect,         ///< close the source
+  kRestartTour,        ///< simulator: play the 12-target tour again
+  kStartRecording,     ///< record the stream to Request::text
+  kStopRecording,      ///< stop recording
+  kRetake,             ///< remove the pose of target Request::index to take it again
+  kClear,              ///< remove all poses
+  kSetAutoCapture,     ///< Request::index 1 = on, 0 = off
+  kExport,             ///< write Request::text in ExportFormat Request::index
+  kLoadCalibration,    ///< read the calibration file Request::text
+  kUnloadCalibration,  ///< forget the loaded calibration
+  kFinishGuide,        ///< the first-run guide was read
 };
 
 /// A key as the GLFW backend reports it (GLFW key codes), with modifiers.

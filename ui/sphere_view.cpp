@@ -29,6 +29,7 @@ class SphereView final : public Panel {
     const Rect& r = state.layout.sphere_view;
     ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
     ImGui::SetNextWindowSize(ImVec2(r.w, r.h));
+    ImGui::SetNextWindowBgAlpha(0.0f);
     ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
     const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                                    ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoScrollbar |
@@ -57,6 +58,7 @@ class SphereView final : public Panel {
 
     SphereScene scene;
     scene.heat = state.heatMap();
+    scene.heat_revision = state.heat_revision;
     const ImVec2 fb_scale = io.DisplayFramebufferScale;
     const int px_w = static_cast<int>(size.x * fb_scale.x),
               px_h = static_cast<int>(size.y * fb_scale.y);
@@ -64,8 +66,8 @@ class SphereView final : public Panel {
 
     ImDrawList* dl = ImGui::GetWindowDrawList();
     const ImVec2 end(origin.x + size.x, origin.y + size.y);
-    dl->AddImage(reinterpret_cast<ImTextureID>(image.texture), origin, end, ImVec2(0, 1),
-                 ImVec2(1, 0));
+    state.view_blits.push_back(
+        {image.framebuffer, image.width, image.height, Rect{origin.x, origin.y, size.x, size.y}});
     dl->PushClipRect(origin, end, true);
     auto project = [&](const Vec3& p) {
       ScreenPoint s = camera.project(p, size.x, size.y);

@@ -9,6 +9,9 @@ namespace icocal::ui {
 /// Background behind the panels.
 inline constexpr float kWindowBackground[3] = {0.055f, 0.060f, 0.072f};
 
+/// Background of the dashboard panels (cleared by the app, see beginPanel()).
+inline constexpr float kPanelBackground[3] = {24 / 255.0f, 26 / 255.0f, 32 / 255.0f};
+
 /// Sets ImGui's style (colours, rounding, spacing) scaled by `scale`.
 void applyTheme(float scale);
 

@@ -1,0 +1,176 @@
+// Capture panel: progress n/12, the stillness gauge filling toward a capture and the reason
+// when not still, the angle to the next target, Capture [Space], auto-capture, Undo
+// [Backspace], and the list of poses with retake and clear.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <imgui.h>
+
+#include "ui/app_state.hpp"
+#include "ui/geometry.hpp"
+#include "ui/panels.hpp"
+#include "ui/theme.hpp"
+#include "ui/widgets.hpp"
+
+namespace icocal::ui {
+
+namespace {
+
+class CapturePanel final : public Panel {
+ public:
+  const char* title() const override { return "Capture"; }
+
+  void draw(AppState& state) override {
+    if (beginPanel(title(), state.layout.capture_panel)) contents(state);
+    endPanel();
+  }
+
+ private:
+  void contents(AppState& state) {
+    const SessionSnapshot& s = state.snapshot;
+    int captured = 0;
+    for (bool c : s.target_captured) captured += c ? 1 : 0;
+    char text[192];
+
+    // Progress.
+    ImGui::PushFont(largeFont());
+    ImGui::Text("%d / %d", captured, kTargetCount);
+    ImGui::PopFont();
+    ImGui::SameLine();
+    ImGui::BeginGroup();
+    ImGui::TextColored(kDim, "targets captured");
+    std::snprintf(text, sizeof text, "%zu pose%s in total", s.poses.size(),
+                  s.poses.size() == 1 ? "" : "s");
+    ImGui::TextColored(kDim, "%s", text);
+    ImGui::EndGroup();
+    ImGui::PushStyleColor(ImGuiCol_PlotHistogram, kGood);
+    ImGui::ProgressBar(static_cast<float>(captured) / kTargetCount, ImVec2(-1, 6 * state.scale),
+                       "");
+    ImGui::PopStyleColor();
+
+    // Stillness gauge.
+    heading("Hold still");
+    const StillnessStatus& still = s.stillness;
+    const bool ok = still.state == StillState::kHolding || still.state == StillState::kStill;
+    if (still.state == StillState::kStill)
+      std::snprintf(text, sizeof text, "still %.1f s: ready", still.run_s);
+    else if (still.state == StillState::kHolding)
+      std::snprintf(text, sizeof text, "holding %.1f s", still.run_s);
+    else
+      std::snprintf(text, sizeof text, "%s", std::string(toString(still.state)).c_str());
+    ImGui::PushStyleColor(ImGuiCol_PlotHistogram, ok ? kGood : kWarn);
+    ImGui::ProgressBar(static_cast<float>(still.progress), ImVec2(-1, 0), text);
+    ImGui::PopStyleColor();
+    if (!s.not_still_reason.empty() && !ok) {
+      ImGui::TextColored(kWarn, "Not still: %s", s.not_still_reason.c_str());
+    } else if (still.has_reading) {
+      std::snprintf(text, sizeof text, "SD %.1f / %.1f / %.1f mg", still.window_sd_g.x() * 1e3,
+                    still.window_sd_g.y() * 1e3, still.window_sd_g.z() * 1e3);
+      ImGui::TextColored(kDim, "%s", text);
+    }
+
+    // Where to go.
+    heading("Next pose");
+    if (s.next_target && s.has_live_direction) {
+      const Vec3& target = icosahedronTargets()[*s.next_target];
+      const double angle = angleBetweenDeg(s.live_direction, target);
+      ImGui::PushFont(headingFont());
+      ImGui::TextColored(ImVec4(0.45f, 0.82f, 1.0f, 1.0f), "Target %d", *s.next_target + 1);
+      ImGui::PopFont();
+      ImGui::SameLine();
+      std::snprintf(text, sizeof text, "%.1f\xc2\xb0 away%s", angle,
+                    angle <= s.tolerance_deg ? " \xe2\x80\x94 in range" : "");
+      ImGui::TextColored(angle <= s.tolerance_deg ? kGood : kDim, "%s", text);
+    } else if (s.next_target) {
+      ImGui::Text("Target %d (connect a device to see the live angle)", *s.next_target + 1);
+    } else {
+      ImGui::TextColored(kGood, "All 12 targets captured");
+    }
+    if (!s.capture_hint.empty()) {
+      ImGui::PushTextWrapPos(0);
+      ImGui::TextColored(kWarn, "%s", s.capture_hint.c_str());
+      ImGui::PopTextWrapPos();
+    }
+
+    // Controls.
+    ImGui::Spacing();
+    const float w = (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) * 0.5f;
+    if (ImGui::Button("Capture  [Space]", ImVec2(w, 0))) state.request(Action::kCapture);
+    ImGui::SameLine();
+    ImGui::BeginDisabled(s.poses.empty());
+    if (ImGui::Button("Undo  [Backspace]", ImVec2(w, 0))) state.request(Action::kUndo);
+    ImGui::EndDisabled();
+    bool automatic = state.settings.auto_capture;
+    if (ImGui::Checkbox("Auto-capture at targets  [A]", &automatic))
+      state.request(Action::kSetAutoCapture, {}, automatic ? 1 : 0);
+
+    // Poses.
+    heading("Poses");
+    if (s.poses.empty()) {
+      ImGui::TextColored(kDim, "None yet. Hold the sensor still at the blue target.");
+      return;
+    }
+    const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY |
+                                  ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_BordersInnerH;
+    const float table_h = ImGui::GetContentRegionAvail().y - ImGui::GetFrameHeightWithSpacing() - 4;
+    if (ImGui::BeginTable("poses", 4, flags, ImVec2(0, std::max(table_h, 60.0f)))) {
+      ImGui::TableSetupScrollFreeze(0, 1);
+      ImGui::TableSetupColumn("Target", ImGuiTableColumnFlags_WidthStretch, 1.0f);
+      ImGui::TableSetupColumn("Off by", ImGuiTableColumnFlags_WidthStretch, 1.0f);
+      ImGui::TableSetupColumn("Residual", ImGuiTableColumnFlags_WidthStretch, 1.2f);
+      ImGui::TableSetupColumn("", ImGuiTableColumnFlags_WidthFixed, 58.0f * state.scale);
+      ImGui::TableHeadersRow();
+      for (std::size_t i = 0; i < s.poses.size(); ++i) {
+        const PoseReport& p = s.poses[i];
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        if (p.observation.target >= 0)
+          ImGui::Text("%d", p.observation.target + 1);
+        else
+          ImGui::TextColored(kDim, "free");
+        ImGui::TableNextColumn();
+        if (std::isfinite(p.target_angle_deg))
+          ImGui::Text("%.1f\xc2\xb0", p.target_angle_deg);
+        else
+          ImGui::TextColored(kDim, "\xe2\x80\x94");
+        ImGui::TableNextColumn();
+        if (std::isfinite(p.residual_mg))
+          ImGui::TextColored(p.outlier ? kBad : ImVec4(0.9f, 0.91f, 0.94f, 1), "%+.1f mg%s",
+                             p.residual_mg, p.outlier ? " !" : "");
+        else
+          ImGui::TextColored(kDim, "\xe2\x80\x94");
+        if (p.outlier && ImGui::IsItemHovered())
+          ImGui::SetTooltip("Outlier: the other poses predict it %.1f mg off. Retake it.",
+                            p.loo_residual_mg);
+        ImGui::TableNextColumn();
+        if (p.observation.target >= 0) {
+          ImGui::PushID(static_cast<int>(i));
+          if (ImGui::SmallButton("Retake"))
+            state.request(Action::kRetake, {}, p.observation.target);
+          ImGui::PopID();
+        }
+      }
+      ImGui::EndTable();
+    }
+    if (ImGui::Button("Clear all poses")) ImGui::OpenPopup("clear?");
+    if (ImGui::BeginPopup("clear?")) {
+      ImGui::Text("Remove all %zu poses?", s.poses.size());
+      if (ImGui::Button("Remove all")) {
+        state.request(Action::kClear);
+        ImGui::CloseCurrentPopup();
+      }
+      ImGui::SameLine();
+      if (ImGui::Button("Keep")) ImGui::CloseCurrentPopup();
+      ImGui::EndPopup();
+    }
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Panel> makeCapturePanel() {
+  return std::make_unique<CapturePanel>();
+}
+
+}  // namespace icocal::ui

@@ -1,0 +1,159 @@
+// Device view: the wearable as a 3D body with its X/Y/Z axes, oriented live from the
+// measured gravity, beside a ghost of it in the next target's pose, and the live tilt
+// angles θx, θy, θz against the target's (Ye & Su 2015, Table 2).
+#include <cmath>
+#include <cstdio>
+
+#include <imgui.h>
+
+#include "ui/app_state.hpp"
+#include "ui/geometry.hpp"
+#include "ui/panels.hpp"
+#include "ui/renderer.hpp"
+#include "ui/theme.hpp"
+#include "ui/widgets.hpp"
+
+namespace icocal::ui {
+
+namespace {
+
+constexpr double kBodySpacing = 1.45;  ///< live body at −x, ghost at +x (world units)
+
+class DeviceView final : public Panel {
+ public:
+  explicit DeviceView(Renderer& renderer) : renderer_(renderer) {}
+  const char* title() const override { return "How to hold the sensor"; }
+
+  void draw(AppState& state) override {
+    if (beginPanel(title(), state.layout.device_view,
+                   ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse))
+      contents(state);
+    endPanel();
+  }
+
+ private:
+  void contents(AppState& state) {
+    const SessionSnapshot& s = state.snapshot;
+    const float sc = state.scale;
+    const ImVec2 avail = ImGui::GetContentRegionAvail();
+    const float table_w = std::min(250.0f * sc, avail.x * 0.42f);
+    const ImVec2 size(avail.x - table_w - 8 * sc, avail.y);
+    if (size.x < 32 || size.y < 32) return;
+    const ImVec2 origin = ImGui::GetCursorScreenPos();
+
+    const std::optional<Vec3> live =
+        s.has_live_direction ? std::optional<Vec3>(s.live_direction) : std::nullopt;
+    const std::optional<int> next = s.next_target;
+    DeviceScene scene;
+    if (live) {
+      BodyInstance b;
+      b.body_to_world = bodyToWorldFromGravity(*live);
+      b.position = Vec3(next ? -kBodySpacing : 0.0, 0, 0);
+      scene.bodies.push_back(b);
+    }
+    if (next) {
+      BodyInstance g;
+      g.body_to_world = bodyToWorldFromGravity(icosahedronTargets()[*next]);
+      g.position = Vec3(live ? kBodySpacing : 0.0, 0, 0);
+      g.colour = {0.30f, 0.72f, 1.0f};
+      g.alpha = 0.38f;
+      scene.bodies.push_back(g);
+    }
+    const ImVec2 fb = ImGui::GetIO().DisplayFramebufferScale;
+    const RenderedImage image = renderer_.renderDevice(scene, static_cast<int>(size.x * fb.x),
+                                                       static_cast<int>(size.y * fb.y));
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const ImVec2 end(origin.x + size.x, origin.y + size.y);
+    state.view_blits.push_back(
+        {image.framebuffer, image.width, image.height, Rect{origin.x, origin.y, size.x, size.y}});
+    ImGui::Dummy(size);
+
+    // Captions under each body, and the axis letters at the axis tips.
+    const glm::mat4 vp = scene.viewProjection(size.x / size.y);
+    const char* names[3] = {"X", "Y", "Z"};
+    const ImU32 axis_colours[3] = {IM_COL32(240, 100, 100, 255), IM_COL32(110, 220, 115, 255),
+                                   IM_COL32(110, 150, 255, 255)};
+    for (std::size_t b = 0; b < scene.bodies.size(); ++b) {
+      const BodyInstance& body = scene.bodies[b];
+      for (int a = 0; a < 3; ++a) {
+        const Vec3 tip = body.position + body.body_to_world.col(a) * (kBodyAxisLength + 0.15);
+        const ScreenPoint p = projectPoint(vp, tip, size.x, size.y);
+        dl->AddText(ImVec2(origin.x + p.x - 4 * sc, origin.y + p.y - 8 * sc), axis_colours[a],
+                    names[a]);
+      }
+      const ScreenPoint c = projectPoint(vp, body.position + Vec3(0, 0, -1.25), size.x, size.y);
+      char caption[48];
+      if (body.alpha < 1.0f)
+        std::snprintf(caption, sizeof caption, "target %d", *next + 1);
+      else
+        std::snprintf(caption, sizeof caption, "now");
+      const float w = ImGui::CalcTextSize(caption).x;
+      dl->AddText(ImVec2(origin.x + c.x - w * 0.5f, std::min(origin.y + c.y, end.y - 20 * sc)),
+                  body.alpha < 1.0f ? IM_COL32(120, 200, 255, 255) : IM_COL32(220, 224, 232, 255),
+                  caption);
+    }
+    if (!live && !next)
+      dl->AddText(ImVec2(origin.x + 12 * sc, origin.y + 12 * sc), IM_COL32(160, 165, 175, 255),
+                  "Connect a sensor to see it here");
+
+    // Tilt angles against the target's.
+    ImGui::SameLine();
+    ImGui::BeginGroup();
+    ImGui::PushFont(headingFont());
+    ImGui::TextUnformatted("Tilt to gravity");
+    ImGui::PopFont();
+    const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchSame;
+    if (ImGui::BeginTable("tilt", 4, flags, ImVec2(table_w, 0))) {
+      ImGui::TableSetupColumn("");
+      ImGui::TableSetupColumn("now");
+      ImGui::TableSetupColumn(next ? "target" : "\xe2\x80\x94");
+      ImGui::TableSetupColumn("\xce\x94");
+      ImGui::TableHeadersRow();
+      const Vec3 now_deg = live ? tiltAnglesDeg(*live) : Vec3::Constant(NAN);
+      const Vec3 target_deg =
+          next ? tiltAnglesDeg(icosahedronTargets()[*next]) : Vec3::Constant(NAN);
+      const char* rows[3] = {"\xce\xb8x", "\xce\xb8y", "\xce\xb8z"};
+      for (int a = 0; a < 3; ++a) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(axis_colours[a]), "%s", rows[a]);
+        ImGui::TableNextColumn();
+        if (std::isfinite(now_deg[a]))
+          ImGui::Text("%.1f\xc2\xb0", now_deg[a]);
+        else
+          ImGui::TextColored(kDim, "\xe2\x80\x94");
+        ImGui::TableNextColumn();
+        if (std::isfinite(target_deg[a]))
+          ImGui::Text("%.1f\xc2\xb0", target_deg[a]);
+        else
+          ImGui::TextColored(kDim, "\xe2\x80\x94");
+        ImGui::TableNextColumn();
+        const double delta = now_deg[a] - target_deg[a];
+        if (std::isfinite(delta))
+          ImGui::TextColored(std::abs(delta) <= 5.0 ? kGood : kWarn, "%+.0f\xc2\xb0", delta);
+        else
+          ImGui::TextColored(kDim, "\xe2\x80\x94");
+      }
+      ImGui::EndTable();
+    }
+    if (live && next) {
+      const double angle = angleBetweenDeg(*live, icosahedronTargets()[*next]);
+      ImGui::TextColored(angle <= s.tolerance_deg ? kGood : kDim, "%.1f\xc2\xb0 to target %d",
+                         angle, *next + 1);
+      ImGui::PushTextWrapPos(0);
+      ImGui::TextColored(kDim, "Turn the sensor until it matches the blue ghost, then hold still.");
+      ImGui::PopTextWrapPos();
+    }
+    ImGui::EndGroup();
+  }
+
+  Renderer& renderer_;
+};
+
+}  // namespace
+
+std::unique_ptr<Panel> makeDeviceView(Renderer& renderer) {
+  return std::make_unique<DeviceView>(renderer);
+}
+
+}  // namespace icocal::ui

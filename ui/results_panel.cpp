@@ -1,0 +1,187 @@
+// Results panel: the verdict with its reasons, D- and G-efficiency, MSE before/after (g²)
+// and calibration error (mg), S and O with ± standard errors, and the residual of each pose
+// as a bar chart with outliers marked. Updated at every capture (it reads the snapshot).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <imgui.h>
+
+#include "ui/app_state.hpp"
+#include "ui/panels.hpp"
+#include "ui/theme.hpp"
+#include "ui/widgets.hpp"
+
+namespace icocal::ui {
+
+namespace {
+
+class ResultsPanel final : public Panel {
+ public:
+  const char* title() const override { return "Results"; }
+
+  void draw(AppState& state) override {
+    if (beginPanel(title(), state.layout.results_panel)) contents(state);
+    endPanel();
+  }
+
+ private:
+  void contents(AppState& state) {
+    const SessionSnapshot& s = state.snapshot;
+    verdict(state);
+    if (!s.fit) {
+      heading("Coverage");
+      ImGui::Text("Design rank %d of 9", s.rank);
+      if (!s.targets_needed.empty()) {
+        std::string list;
+        for (int t : s.targets_needed) list += (list.empty() ? "" : ", ") + std::to_string(t + 1);
+        ImGui::TextColored(kDim, "Still needed: targets %s", list.c_str());
+      }
+      if (!s.no_fit_reason.empty()) {
+        ImGui::PushTextWrapPos(0);
+        ImGui::TextColored(kDim, "%s", s.no_fit_reason.c_str());
+        ImGui::PopTextWrapPos();
+      }
+      return;
+    }
+    const FitResult& f = *s.fit;
+    const float value_x = 150.0f * state.scale;
+    char text[160];
+    heading("Quality");
+    std::snprintf(text, sizeof text, "%.1f %%", f.design.d_efficiency * 100.0);
+    labelValue("D-efficiency", text, value_x, f.design.d_efficiency >= 0.9 ? kGood : kWarn);
+    helpMarker(
+        "Posterior D-efficiency of the captured poses against the ideal icosahedron "
+        "(Ye & Su eq. 28). 100 % = as informative as the 12 ideal targets.");
+    std::snprintf(text, sizeof text, "%.1f %%", f.design.g_efficiency * 100.0);
+    labelValue("G-efficiency", text, value_x);
+    helpMarker(
+        "9 / max d(x, \xce\xbe) over the sphere: 100 % when no direction is poorly covered.");
+    std::snprintf(text, sizeof text, "%.2e \xe2\x86\x92 %.2e g\xc2\xb2", f.mse_before_g2,
+                  f.mse_after_g2);
+    labelValue("MSE of |a|", text, value_x);
+    std::snprintf(text, sizeof text, "%.1f \xe2\x86\x92 %.2f mg", f.error_before_mg,
+                  f.error_after_mg);
+    labelValue("Error of |a|", text, value_x, f.error_after_mg < 5.0 ? kGood : kWarn);
+    helpMarker(
+        "Mean |(|a| \xe2\x88\x92 1 g)| over the poses, before (nominal datasheet units) and "
+        "after calibration.");
+    std::snprintf(text, sizeof text, "%.2f mg", s.residual_rms_mg);
+    labelValue("Residual RMS", text, value_x);
+
+    heading("Parameters  (\xc2\xb1 standard error)");
+    const Calibration& c = f.calibration;
+    const Params& se = f.standard_errors;
+    // Params order: Sxx Sxy Sxz Syy Syz Szz Ox Oy Oz.
+    const int s_index[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+    if (ImGui::BeginTable("S", 4, ImGuiTableFlags_SizingStretchSame | ImGuiTableFlags_RowBg)) {
+      for (int row = 0; row < 3; ++row) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextColored(kDim, row == 0 ? "S" : "");
+        for (int col = 0; col < 3; ++col) {
+          ImGui::TableNextColumn();
+          ImGui::Text("%.4f", c.S(row, col));
+          if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("S%c%c = %.6f \xc2\xb1 %.6f", "xyz"[row], "xyz"[col], c.S(row, col),
+                              se[s_index[row][col]]);
+          ImGui::SameLine(0, 2);
+          ImGui::TextColored(kDim, "\xc2\xb1%.4f", se[s_index[row][col]]);
+        }
+      }
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextColored(kDim, "O (mg)");
+      for (int a = 0; a < 3; ++a) {
+        ImGui::TableNextColumn();
+        ImGui::Text("%+.1f", c.O[a] * 1e3);
+        ImGui::SameLine(0, 2);
+        ImGui::TextColored(kDim, "\xc2\xb1%.1f", se[6 + a] * 1e3);
+      }
+      ImGui::EndTable();
+    }
+
+    heading("Residual per pose (mg)");
+    residualChart(state);
+  }
+
+  void verdict(AppState& state) {
+    const SessionSnapshot& s = state.snapshot;
+    const bool good = s.verdict.good_enough;
+    const ImVec4 colour = good ? kGood : (s.fit ? kWarn : kDim);
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const ImVec2 p = ImGui::GetCursorScreenPos();
+    const float w = ImGui::GetContentRegionAvail().x;
+    dl->AddRectFilled(p, ImVec2(p.x + 4 * state.scale, p.y + ImGui::GetFontSize() * 1.9f),
+                      ImGui::GetColorU32(colour), 2.0f);
+    ImGui::SetCursorScreenPos(ImVec2(p.x + 12 * state.scale, p.y));
+    ImGui::PushFont(largeFont());
+    ImGui::TextColored(colour, "%s",
+                       good ? "Good enough" : (s.fit ? "Not yet" : "Collecting poses"));
+    ImGui::PopFont();
+    (void)w;
+    ImGui::PushTextWrapPos(0);
+    const std::size_t shown = std::min<std::size_t>(s.verdict.reasons.size(), 4);
+    for (std::size_t i = 0; i < shown; ++i)
+      ImGui::TextColored(kDim, "\xe2\x80\xa2 %s", s.verdict.reasons[i].c_str());
+    ImGui::PopTextWrapPos();
+  }
+
+  void residualChart(AppState& state) {
+    const SessionSnapshot& s = state.snapshot;
+    const float sc = state.scale;
+    ImVec2 size(ImGui::GetContentRegionAvail().x,
+                std::max(ImGui::GetContentRegionAvail().y - 4 * sc, 70 * sc));
+    const ImVec2 p = ImGui::GetCursorScreenPos();
+    ImGui::Dummy(size);
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    dl->AddRectFilled(p, ImVec2(p.x + size.x, p.y + size.y), IM_COL32(30, 33, 40, 255), 4 * sc);
+    const std::size_t n = s.poses.size();
+    if (n == 0) return;
+    double limit = 2.0;  // mg, the symmetric axis range
+    for (const PoseReport& r : s.poses)
+      if (std::isfinite(r.residual_mg)) limit = std::max(limit, std::abs(r.residual_mg) * 1.15);
+    const float label_w = 44 * sc;
+    const float x0 = p.x + label_w, x1 = p.x + size.x - 6 * sc;
+    const float y_top = p.y + 8 * sc, y_bottom = p.y + size.y - 20 * sc;
+    const float y_mid = (y_top + y_bottom) * 0.5f;
+    auto y_of = [&](double mg) {
+      return y_mid - static_cast<float>(mg / limit) * (y_bottom - y_top) * 0.5f;
+    };
+    char text[32];
+    for (double tick : {limit / 1.15, 0.0, -limit / 1.15}) {
+      const float y = y_of(tick);
+      dl->AddLine(ImVec2(x0, y), ImVec2(x1, y), IM_COL32(70, 75, 90, tick == 0.0 ? 255 : 110));
+      std::snprintf(text, sizeof text, "%+.1f", tick);
+      dl->AddText(ImVec2(p.x + 4 * sc, y - 7 * sc), IM_COL32(150, 155, 168, 255), text);
+    }
+    const float slot = (x1 - x0) / static_cast<float>(n);
+    const float bar = std::min(slot * 0.7f, 22 * sc);
+    for (std::size_t i = 0; i < n; ++i) {
+      const PoseReport& r = s.poses[i];
+      const float cx = x0 + slot * (static_cast<float>(i) + 0.5f);
+      if (std::isfinite(r.residual_mg)) {
+        const float y = y_of(r.residual_mg);
+        const ImU32 col = r.outlier ? packColour(targetColour(TargetState::kOutlier))
+                                    : IM_COL32(82, 170, 240, 255);
+        dl->AddRectFilled(ImVec2(cx - bar * 0.5f, std::min(y, y_mid)),
+                          ImVec2(cx + bar * 0.5f, std::max(y, y_mid)), col, 2 * sc);
+        if (r.outlier) dl->AddText(ImVec2(cx - 3 * sc, std::min(y, y_mid) - 16 * sc), col, "!");
+      }
+      if (r.observation.target >= 0)
+        std::snprintf(text, sizeof text, "%d", r.observation.target + 1);
+      else
+        std::snprintf(text, sizeof text, "f");
+      const float tw = ImGui::CalcTextSize(text).x;
+      dl->AddText(ImVec2(cx - tw * 0.5f, y_bottom + 3 * sc), IM_COL32(170, 175, 188, 255), text);
+    }
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Panel> makeResultsPanel() {
+  return std::make_unique<ResultsPanel>();
+}
+
+}  // namespace icocal::ui

@@ -1,0 +1,34 @@
+// Small ImGui helpers the panels share: fixed dashboard windows, headings, label/value rows.
+#pragma once
+
+#include <imgui.h>
+
+#include "ui/colour_scale.hpp"
+#include "ui/layout.hpp"
+
+namespace icocal::ui {
+
+/// Begins a panel window fixed at rect (the dashboard layout). Always pair with endPanel().
+bool beginPanel(const char* title, const Rect& rect, ImGuiWindowFlags extra = 0);
+void endPanel();
+
+/// A section heading in the bold font with a thin rule under it.
+void heading(const char* text);
+
+/// A "label ........ value" row: label in the dim colour, value aligned at `value_x`.
+void labelValue(const char* label, const char* value, float value_x,
+                ImVec4 colour = ImVec4(0, 0, 0, 0));
+
+/// A small coloured dot on the text line (status lights).
+void statusDot(const Rgb& colour);
+
+/// A "(?)" that shows text as a tooltip.
+void helpMarker(const char* text);
+
+/// Colours used for good / warning / bad figures.
+inline const ImVec4 kGood{0.36f, 0.86f, 0.52f, 1.0f};
+inline const ImVec4 kWarn{1.00f, 0.74f, 0.32f, 1.0f};
+inline const ImVec4 kBad{1.00f, 0.40f, 0.45f, 1.0f};
+inline const ImVec4 kDim{0.60f, 0.63f, 0.70f, 1.0f};
+
+}  // namespace icocal::ui
