@@ -149,6 +149,9 @@ Result<SensorIdentity> sensorIdentityFromJson(const json& j) {
   }
   if (!zero) return zero.error();
   if (!(*sens != 0.0) || !std::isfinite(*sens)) return Error{"field 'sensitivity' is not usable"};
+  if (!(*vid >= 0 && *vid <= 65535 && *pid >= 0 && *pid <= 65535)) {
+    return Error{"fields 'vid' and 'pid' must be 0..65535"};
+  }
   d.vid = static_cast<std::uint16_t>(*vid);
   d.pid = static_cast<std::uint16_t>(*pid);
   d.input.sensitivity = *sens;
@@ -188,7 +191,6 @@ json toJson(const SessionOptions& o) {
 Result<SessionOptions> sessionOptionsFromJson(const json& j) {
   if (!j.is_object()) return Error{"the settings are not a JSON object"};
   SessionOptions o;
-  const SessionOptions defaults;
   // Each number: present → read; absent → the default (files from older versions).
   auto read = [](const json& obj, const char* key, double& into) -> Status {
     if (!obj.is_object()) return Ok{};
@@ -217,6 +219,9 @@ Result<SessionOptions> sessionOptionsFromJson(const json& j) {
         read(v, "max_offset_stderr_g", o.verdict.max_offset_stderr_g)}) {
     if (!st) return Error{"settings: " + st.error().message};
   }
+  if (!(max_iterations >= 1 && max_iterations <= 1e6)) {
+    return Error{"settings: fit.max_iterations must be 1..1000000"};
+  }
   o.fit.max_iterations = static_cast<int>(max_iterations);
   if (!(o.stillness.window_s > 0.0 && o.stillness.hold_s > 0.0 && o.stillness.max_sd_g > 0.0)) {
     return Error{"settings: the stillness window, hold time and threshold must be positive"};
@@ -237,7 +242,6 @@ Result<SessionOptions> sessionOptionsFromJson(const json& j) {
   if (v.is_object() && v.contains("reject_outliers") && v["reject_outliers"].is_boolean()) {
     o.verdict.reject_outliers = v["reject_outliers"].get<bool>();
   }
-  (void)defaults;
   return o;
 }
 

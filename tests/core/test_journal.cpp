@@ -138,6 +138,30 @@ TEST(JournalJson, DeviceAndSettingsRoundTrip) {
   EXPECT_FALSE(opts->verdict.reject_outliers);
 }
 
+TEST(JournalJson, FieldsOutOfRangeAreRefusedNotCast) {
+  nlohmann::json device = toJson(SensorIdentity{});
+  device["vid"] = 1e300;
+  EXPECT_FALSE(sensorIdentityFromJson(device));
+  device["vid"] = 1;
+  device["sensitivity"] = 0;
+  EXPECT_FALSE(sensorIdentityFromJson(device));
+  nlohmann::json settings = toJson(SessionOptions{});
+  settings["fit"]["max_iterations"] = 1e40;
+  EXPECT_FALSE(sessionOptionsFromJson(settings));
+  settings = toJson(SessionOptions{});
+  settings["mode"] = "sideways";
+  EXPECT_FALSE(sessionOptionsFromJson(settings));
+  nlohmann::json obs = toJson(Observation{});
+  obs["samples"] = -3;
+  EXPECT_FALSE(observationFromJson(obs));
+  obs = toJson(Observation{});
+  obs["target"] = 12;
+  EXPECT_FALSE(observationFromJson(obs));
+  obs = toJson(Observation{});
+  obs["covariance"][1] = "x";
+  EXPECT_FALSE(observationFromJson(obs));
+}
+
 TEST_F(JournalTest, ReopeningRestoresTheSessionExactly) {
   const auto sensor = SimulatedSensor::adxl345(31);
   TourOptions options;
