@@ -22,9 +22,12 @@ namespace icocal {
 inline constexpr const char* kJournalFormat = "icocal-session";
 inline constexpr int kJournalVersion = 1;
 
+/// The kinds of change a journal records.
+enum class JournalOp { kCapture, kUndo, kRetake, kClear };
+
 /// One journaled change to a session's observations.
 struct JournalEntry {
-  enum class Op { kCapture, kUndo, kRetake, kClear };
+  using Op = JournalOp;
   Op op = Op::kCapture;
   Observation observation;  ///< kCapture
   int target = kFreePose;   ///< kRetake

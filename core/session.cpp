@@ -117,21 +117,12 @@ std::optional<int> Session::capturedIndexOf(int target) const {
   return std::nullopt;
 }
 
-Status Session::record(const char* op, const Observation* observation, int target) {
+Status Session::record(JournalOp op, const Observation* observation, int target) {
   if (!journal_) return Ok{};
   JournalEntry e;
-  const std::string name = op;
-  if (name == "capture") {
-    e.op = JournalEntry::Op::kCapture;
-    e.observation = *observation;
-  } else if (name == "undo") {
-    e.op = JournalEntry::Op::kUndo;
-  } else if (name == "retake") {
-    e.op = JournalEntry::Op::kRetake;
-    e.target = target;
-  } else {
-    e.op = JournalEntry::Op::kClear;
-  }
+  e.op = op;
+  if (observation) e.observation = *observation;
+  e.target = target;
   auto st = journal_->write(e);
   snapshot_.journal_error = st ? std::string() : st.error().message;
   return st;
@@ -140,7 +131,7 @@ Status Session::record(const char* op, const Observation* observation, int targe
 Result<std::size_t> Session::capture(Observation observation) {
   observations_.push_back(observation);
   const std::size_t index = observations_.size() - 1;
-  const Status st = record("capture", &observations_.back(), observation.target);
+  const Status st = record(JournalOp::kCapture, &observations_.back(), observation.target);
   recompute();
   if (!st) return st.error();  // kept in memory; the journal error is in the snapshot too
   return index;
@@ -223,7 +214,7 @@ Result<std::size_t> Session::captureNow() {
 Status Session::undo() {
   if (observations_.empty()) return Error{"Nothing to undo: no pose is captured."};
   observations_.pop_back();
-  const Status st = record("undo", nullptr, kFreePose);
+  const Status st = record(JournalOp::kUndo, nullptr, kFreePose);
   recompute();
   return st;
 }
@@ -235,14 +226,14 @@ Status Session::retake(int target) {
   const auto i = capturedIndexOf(target);
   if (!i) return Error{targetName(target) + " is not captured: there is nothing to retake."};
   observations_.erase(observations_.begin() + static_cast<std::ptrdiff_t>(*i));
-  const Status st = record("retake", nullptr, target);
+  const Status st = record(JournalOp::kRetake, nullptr, target);
   recompute();
   return st;
 }
 
 Status Session::clear() {
   observations_.clear();
-  const Status st = record("clear", nullptr, kFreePose);
+  const Status st = record(JournalOp::kClear, nullptr, kFreePose);
   recompute();
   return st;
 }

@@ -23,6 +23,7 @@
 namespace icocal {
 
 class Journal;
+enum class JournalOp;
 
 /// How poses are taken.
 enum class CaptureMode {
@@ -168,7 +169,7 @@ class Session {
   void recompute();
   void leaveOneOut(std::vector<PoseReport>& poses) const;
   void refreshLive();
-  Status record(const char* op, const Observation* observation, int index);
+  Status record(JournalOp op, const Observation* observation, int target);
   Result<std::size_t> capture(Observation observation);
   std::optional<int> capturedIndexOf(int target) const;
 
