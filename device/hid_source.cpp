@@ -142,7 +142,7 @@ class HidSource final : public ImuSource {
         if (Clock::now() - last_data > std::chrono::milliseconds(300)) {
           last_data = Clock::now();
           auto present = findHid(info_.vid, info_.pid, info_.serial);
-          if (!present || present->path != info_.path) disconnected("device no longer present");
+          if (!present || present->path != current_path_) disconnected("device no longer present");
         }
         continue;
       }
@@ -176,9 +176,12 @@ class HidSource final : public ImuSource {
       return Error{"cannot open HID device " + found->path + ": " + utf8(hid_error(nullptr))};
     }
     device_ = device;
-    info_.path = found->path;
-    info_.serial = found->serial;
-    if (!found->product.empty()) info_.name = found->product;
+    current_path_ = found->path;
+    if (status() == ConnectionStatus::Closed) {  // info() is fixed once the source is open
+      info_.path = found->path;
+      info_.serial = found->serial;
+      if (!found->product.empty()) info_.name = found->product;
+    }
     return Ok{};
   }
 
@@ -219,8 +222,7 @@ class HidSource final : public ImuSource {
     }
     if (stop.stop_requested()) return;
     // The same device: same serial when it has one.
-    const std::string keep_serial = info_.serial;
-    want_serial_ = keep_serial.empty() ? want_serial_ : keep_serial;
+    if (!info_.serial.empty()) want_serial_ = info_.serial;
     if (!openDevice()) return;
     if (!sendCommands(profile_.start, "start")) {
       closeDevice();
@@ -235,6 +237,7 @@ class HidSource final : public ImuSource {
   DeviceProfile profile_;
   std::optional<ReportParser> parser_;
   hid_device* device_ = nullptr;
+  std::string current_path_;  // hidraw node now open (a replug may give a new one)
   Clock::time_point started_ = Clock::now();
 };
 

@@ -163,7 +163,7 @@ class SerialSource final : public ImuSource {
     sp_get_port_handle(port, &fd);
     port_ = port;
     fd_ = fd;
-    if (sp_get_port_transport(port) == SP_TRANSPORT_USB) {
+    if (sp_get_port_transport(port) == SP_TRANSPORT_USB && status() == ConnectionStatus::Closed) {
       int vid = 0, pid = 0;
       if (sp_get_port_usb_vid_pid(port, &vid, &pid) == SP_OK) {
         info_.vid = static_cast<std::uint16_t>(vid);

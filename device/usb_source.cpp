@@ -253,11 +253,13 @@ class UsbSource final : public ImuSource {
         continue;
       }
       handle_ = h;
-      info_.path = usbNode(list[i]);
-      info_.serial = serial;
       want_serial_ = serial;
-      const std::string product = stringDescriptor(h, dd.iProduct);
-      if (!product.empty()) info_.name = product;
+      if (status() == ConnectionStatus::Closed) {  // info() is fixed once the source is open
+        info_.path = usbNode(list[i]);
+        info_.serial = serial;
+        const std::string product = stringDescriptor(h, dd.iProduct);
+        if (!product.empty()) info_.name = product;
+      }
       result = Ok{};
       break;
     }

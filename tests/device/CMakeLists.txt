@@ -28,3 +28,28 @@ foreach(suite UmockdevHid UmockdevUsb)
            COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:icocal_device_tests> --gtest_filter=${suite}.*)
   set_tests_properties(device_${suite} PROPERTIES LABELS "device;umockdev" TIMEOUT 60)
 endforeach()
+
+# The CLI against devices: `icocal devices` and `icocal stream` under umockdev-run (recorded
+# device + ioctl answers + the script made by data/make_hid_script.py), and on the simulator.
+if(TARGET icocal)
+  find_program(UMOCKDEV_RUN umockdev-run REQUIRED)
+  set(D ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  set(HID_MOCK ${UMOCKDEV_RUN} --device ${D}/mu-imu-hid.umockdev
+               --ioctl /dev/hidraw0=${D}/hidraw0.ioctl
+               --script /dev/hidraw0=${D}/mu-imu-hid-stream.script --)
+  add_test(NAME device_cli_devices_hid COMMAND ${HID_MOCK} $<TARGET_FILE:icocal> devices)
+  set_tests_properties(device_cli_devices_hid PROPERTIES LABELS "device;umockdev" TIMEOUT 30
+    PASS_REGULAR_EXPRESSION "hid:1209:a345:REF-0001 +hid +icocal reference mu-IMU")
+  add_test(NAME device_cli_stream_hid
+           COMMAND ${HID_MOCK} $<TARGET_FILE:icocal> stream --source hid:1209:a345 --seconds 1 --json)
+  set_tests_properties(device_cli_stream_hid PROPERTIES LABELS "device;umockdev" TIMEOUT 30
+    PASS_REGULAR_EXPRESSION "\"malformed\": 1,.*\"samples\": 270,.*\"status\": \"streaming\"")
+  add_test(NAME device_cli_stream_sim
+           COMMAND $<TARGET_FILE:icocal> stream --source sim:2 --seconds 1 --json)
+  set_tests_properties(device_cli_stream_sim PROPERTIES LABELS device TIMEOUT 30
+    PASS_REGULAR_EXPRESSION "\"dropped\": 0,.*\"rate_hz\": 100\\.0.*\"status\": \"streaming\"")
+  add_test(NAME device_cli_stream_bad_source
+           COMMAND $<TARGET_FILE:icocal> stream --source hid:zz:1 --seconds 1)
+  set_tests_properties(device_cli_stream_bad_source PROPERTIES LABELS device TIMEOUT 30
+    PASS_REGULAR_EXPRESSION "expected VID:PID as two hex numbers")
+endif()

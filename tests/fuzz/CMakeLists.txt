@@ -13,3 +13,8 @@ function(icocal_add_fuzzer name source)
 endfunction()
 
 # Registered by the folders they test:
+if(TARGET icocal_device)
+  icocal_add_fuzzer(fuzz_device_report fuzz_device_report.cpp icocal_device)
+  icocal_add_fuzzer(fuzz_device_line fuzz_device_line.cpp icocal_device)
+  icocal_add_fuzzer(fuzz_device_profile fuzz_device_profile.cpp icocal_device)
+endif()
