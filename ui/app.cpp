@@ -318,6 +318,9 @@ std::optional<int> App::finishFrame(Clock::time_point frame_start) {
       }
       std::printf("screenshot %s (%dx%d, %d frames)\n", options_.screenshot_path.c_str(), w, h,
                   frames_);
+      // Where the sphere view's image is, so a test can find the markers with the camera math.
+      const Rect& v = state_.sphere_image_rect;
+      std::printf("sphere view %.0f,%.0f %.0fx%.0f\n", v.x, v.y, v.w, v.h);
       return 0;
     }
   }

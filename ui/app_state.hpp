@@ -95,6 +95,7 @@ struct AppState {
 
   std::vector<Request> requests;     ///< made this frame (shortcuts and buttons)
   std::vector<ViewBlit> view_blits;  ///< 3D images to copy onto the window this frame
+  Rect sphere_image_rect;            ///< where the sphere view drew its image (window px)
   bool show_help = false;
   bool show_guide = false;
   bool animating = false;  ///< a panel wants the next frame soon (drag, streaming)

@@ -20,7 +20,7 @@ struct ScreenPoint {
 struct OrbitCamera {
   static constexpr float kDefaultYawDeg = 35.0f;
   static constexpr float kDefaultPitchDeg = 22.0f;
-  static constexpr float kDefaultDistance = 3.3f;
+  static constexpr float kDefaultDistance = 3.75f;
   static constexpr float kMinDistance = 1.8f;
   static constexpr float kMaxDistance = 9.0f;
 

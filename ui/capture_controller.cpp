@@ -20,8 +20,8 @@ namespace icocal::ui {
 
 namespace {
 
-constexpr std::size_t kTrailLength = 48;
-constexpr double kTrailSpacingS = 0.05;
+constexpr double kTrailSpanS = 1.5;      ///< the trail shows the last 1.5 s of motion
+constexpr double kTrailSpacingS = 0.05;  ///< one trail point per 50 ms of stream time
 constexpr std::size_t kRecentRawSamples = 32;
 
 bool sameDevice(const SensorIdentity& a, const SensorIdentity& b) {
@@ -342,11 +342,12 @@ void CaptureController::refresh(AppState& state) {
   state.snapshot = session_.snapshot();
   const SessionSnapshot& s = state.snapshot;
   if (s.has_live_direction && s.stillness.t - trail_last_t_ >= kTrailSpacingS) {
-    trail_.push_back(s.live_direction.normalized());
-    if (trail_.size() > kTrailLength) trail_.pop_front();
+    trail_.push_back({s.stillness.t, s.live_direction.normalized()});
     trail_last_t_ = s.stillness.t;
   }
-  const std::vector<Vec3> trail(trail_.begin(), trail_.end());
+  while (!trail_.empty() && trail_.front().first < s.stillness.t - kTrailSpanS) trail_.pop_front();
+  std::vector<Vec3> trail;
+  for (const auto& [t, d] : trail_) trail.push_back(d);
   state.sphere = sphereModelFrom(s, trail);
   if (s.revision != last_revision_) {
     last_revision_ = s.revision;

@@ -75,7 +75,7 @@ class CaptureController {
   std::unique_ptr<ImuSource> source_;
   std::unique_ptr<CsvRecorder> recorder_;
   std::vector<Sample> buffer_;
-  std::deque<Vec3> trail_;
+  std::deque<std::pair<double, Vec3>> trail_;  ///< (stream time, live direction)
   double trail_last_t_ = -1e300;
   std::deque<Sample> recent_raw_;  ///< last samples, for the loaded calibration's live |a|
   std::uint64_t last_revision_ = ~std::uint64_t{0};

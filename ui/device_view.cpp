@@ -17,7 +17,7 @@ namespace icocal::ui {
 
 namespace {
 
-constexpr double kBodySpacing = 1.45;  ///< live body at −x, ghost at +x (world units)
+constexpr double kBodySpacing = 1.35;  ///< live body at −x, ghost at +x (world units)
 
 class DeviceView final : public Panel {
  public:
@@ -67,6 +67,7 @@ class DeviceView final : public Panel {
     state.view_blits.push_back(
         {image.framebuffer, image.width, image.height, Rect{origin.x, origin.y, size.x, size.y}});
     ImGui::Dummy(size);
+    dl->PushClipRect(origin, end, true);
 
     // Captions under each body, and the axis letters at the axis tips.
     const glm::mat4 vp = scene.viewProjection(size.x / size.y);
@@ -95,6 +96,7 @@ class DeviceView final : public Panel {
     if (!live && !next)
       dl->AddText(ImVec2(origin.x + 12 * sc, origin.y + 12 * sc), IM_COL32(160, 165, 175, 255),
                   "Connect a sensor to see it here");
+    dl->PopClipRect();
 
     // Tilt angles against the target's.
     ImGui::SameLine();

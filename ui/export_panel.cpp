@@ -42,9 +42,11 @@ class ExportPanel final : public Panel {
   void contents(AppState& state) {
     const SessionSnapshot& s = state.snapshot;
     int format = static_cast<int>(format_);
-    const bool changed_format = ImGui::RadioButton("Calibration file", &format, 0) |
-                                (ImGui::SameLine(), ImGui::RadioButton("C header", &format, 1)) |
-                                (ImGui::SameLine(), ImGui::RadioButton("Poses CSV", &format, 2));
+    bool changed_format = ImGui::RadioButton("Calibration file", &format, 0);
+    ImGui::SameLine();
+    changed_format |= ImGui::RadioButton("C header", &format, 1);
+    ImGui::SameLine();
+    changed_format |= ImGui::RadioButton("Poses CSV", &format, 2);
     format_ = static_cast<ExportFormat>(format);
     if (changed_format || !edited_ || path_[0] == '\0') {
       if (!edited_ || changed_format) {

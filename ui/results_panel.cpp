@@ -37,7 +37,7 @@ class ResultsPanel final : public Panel {
         for (int t : s.targets_needed) list += (list.empty() ? "" : ", ") + std::to_string(t + 1);
         ImGui::TextColored(kDim, "Still needed: targets %s", list.c_str());
       }
-      if (!s.no_fit_reason.empty()) {
+      if (!s.no_fit_reason.empty() && s.verdict.reasons.empty()) {
         ImGui::PushTextWrapPos(0);
         ImGui::TextColored(kDim, "%s", s.no_fit_reason.c_str());
         ImGui::PopTextWrapPos();
@@ -69,37 +69,42 @@ class ResultsPanel final : public Panel {
     std::snprintf(text, sizeof text, "%.2f mg", s.residual_rms_mg);
     labelValue("Residual RMS", text, value_x);
 
-    heading("Parameters  (\xc2\xb1 standard error)");
+    heading("Parameters (hover for \xc2\xb1 standard error)");
     const Calibration& c = f.calibration;
     const Params& se = f.standard_errors;
     // Params order: Sxx Sxy Sxz Syy Syz Szz Ox Oy Oz.
     const int s_index[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
-    if (ImGui::BeginTable("S", 4, ImGuiTableFlags_SizingStretchSame | ImGuiTableFlags_RowBg)) {
-      for (int row = 0; row < 3; ++row) {
+    const ImGuiTableFlags flags = ImGuiTableFlags_SizingStretchSame | ImGuiTableFlags_RowBg;
+    ImGui::PushStyleVar(ImGuiStyleVar_CellPadding, ImVec2(4 * state.scale, 0));
+    if (ImGui::BeginTable("S", 4, flags)) {
+      ImGui::TableSetupColumn("", ImGuiTableColumnFlags_WidthFixed, 52 * state.scale);
+      ImGui::TableSetupColumn("x");
+      ImGui::TableSetupColumn("y");
+      ImGui::TableSetupColumn("z");
+      ImGui::TableHeadersRow();
+      for (int row = 0; row < 4; ++row) {
         ImGui::TableNextRow();
         ImGui::TableNextColumn();
-        ImGui::TextColored(kDim, row == 0 ? "S" : "");
+        ImGui::TextColored(kDim, "%s",
+                           row < 3 ? (const char*[]){"S x", "S y", "S z"}[row] : "O mg");
         for (int col = 0; col < 3; ++col) {
           ImGui::TableNextColumn();
-          ImGui::Text("%.4f", c.S(row, col));
+          const double value = row < 3 ? c.S(row, col) : c.O[col] * 1e3;
+          const double error = row < 3 ? se[s_index[row][col]] : se[6 + col] * 1e3;
+          ImGui::Text(row < 3 ? "%.4f" : "%+.1f", value);
           if (ImGui::IsItemHovered())
-            ImGui::SetTooltip("S%c%c = %.6f \xc2\xb1 %.6f", "xyz"[row], "xyz"[col], c.S(row, col),
-                              se[s_index[row][col]]);
-          ImGui::SameLine(0, 2);
-          ImGui::TextColored(kDim, "\xc2\xb1%.4f", se[s_index[row][col]]);
+            ImGui::SetTooltip(row < 3 ? "%.6f \xc2\xb1 %.6f" : "%+.3f \xc2\xb1 %.3f mg", value,
+                              error);
         }
-      }
-      ImGui::TableNextRow();
-      ImGui::TableNextColumn();
-      ImGui::TextColored(kDim, "O (mg)");
-      for (int a = 0; a < 3; ++a) {
-        ImGui::TableNextColumn();
-        ImGui::Text("%+.1f", c.O[a] * 1e3);
-        ImGui::SameLine(0, 2);
-        ImGui::TextColored(kDim, "\xc2\xb1%.1f", se[6 + a] * 1e3);
       }
       ImGui::EndTable();
     }
+    ImGui::PopStyleVar();
+    double s_min = INFINITY, s_max = 0, o_min = INFINITY, o_max = 0;
+    for (int k = 0; k < 6; ++k) s_min = std::min(s_min, se[k]), s_max = std::max(s_max, se[k]);
+    for (int k = 6; k < 9; ++k) o_min = std::min(o_min, se[k]), o_max = std::max(o_max, se[k]);
+    ImGui::TextColored(kDim, "\xc2\xb1 S %.4f\xe2\x80\x93%.4f   O %.1f\xe2\x80\x93%.1f mg", s_min,
+                       s_max, o_min * 1e3, o_max * 1e3);
 
     heading("Residual per pose (mg)");
     residualChart(state);

@@ -1,6 +1,7 @@
 // The sphere of gravity directions: heat map (3D pass), then numbered target markers,
 // observation dots, the live direction with its trail and the guide arc (2D overlays
 // placed with the same OrbitCamera::project the GUI test uses), and the legend.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -68,6 +69,7 @@ class SphereView final : public Panel {
     const ImVec2 end(origin.x + size.x, origin.y + size.y);
     state.view_blits.push_back(
         {image.framebuffer, image.width, image.height, Rect{origin.x, origin.y, size.x, size.y}});
+    state.sphere_image_rect = Rect{origin.x, origin.y, size.x, size.y};
     dl->PushClipRect(origin, end, true);
     auto project = [&](const Vec3& p) {
       ScreenPoint s = camera.project(p, size.x, size.y);
@@ -108,16 +110,8 @@ class SphereView final : public Panel {
       }
     }
 
-    // The 12 targets: back ones first (smaller, translucent), then the front ones.
-    for (int pass = 0; pass < 2; ++pass) {
-      for (int i = 0; i < kTargetCount; ++i) {
-        const ScreenPoint s = project(icosahedronTargets()[i]);
-        if (s.in_front != (pass == 1)) continue;
-        drawTargetMarker(dl, ImVec2(s.x, s.y), i, m.targets[i], s.in_front, scale);
-      }
-    }
-
-    // Live direction with its trail.
+    // Live direction with its trail, under the markers: its ring encloses a target when the
+    // sensor is held there.
     if (m.live) {
       std::vector<ImVec2> points;
       for (const Vec3& d : m.trail) {
@@ -136,6 +130,15 @@ class SphereView final : public Panel {
       dl->AddCircle(ImVec2(s.x, s.y), kLiveMarkerRadius * scale, colour(liveColour(), alpha), 24,
                     2.5f * scale);
       dl->AddCircleFilled(ImVec2(s.x, s.y), 2.5f * scale, colour(liveColour(), alpha));
+    }
+
+    // The 12 targets: back ones first (smaller, translucent), then the front ones.
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int i = 0; i < kTargetCount; ++i) {
+        const ScreenPoint s = project(icosahedronTargets()[i]);
+        if (s.in_front != (pass == 1)) continue;
+        drawTargetMarker(dl, ImVec2(s.x, s.y), i, m.targets[i], s.in_front, scale);
+      }
     }
 
     drawLegend(dl, state, origin, size);
@@ -174,9 +177,10 @@ class SphereView final : public Panel {
   void drawLegend(ImDrawList* dl, AppState& state, ImVec2 origin, ImVec2 size) {
     const float s = state.scale;
     const HeatMap& h = state.heat;
-    const float bar_w = 190 * s, bar_h = 10 * s;
-    const ImVec2 box_min(origin.x + 10 * s, origin.y + size.y - 92 * s);
-    const ImVec2 box_max(box_min.x + bar_w + 20 * s, origin.y + size.y - 8 * s);
+    const float bar_w = 200 * s, bar_h = 10 * s;
+    const float box_w = std::max(bar_w, ImGui::CalcTextSize(h.title().c_str()).x) + 20 * s;
+    const ImVec2 box_min(origin.x + 8 * s, origin.y + size.y - 92 * s);
+    const ImVec2 box_max(box_min.x + box_w, origin.y + size.y - 8 * s);
     dl->AddRectFilled(box_min, box_max, IM_COL32(18, 20, 26, 215), 6 * s);
     ImVec2 p(box_min.x + 10 * s, box_min.y + 7 * s);
     dl->AddText(p, IM_COL32(225, 228, 235, 255), h.title().c_str());

@@ -3,9 +3,9 @@
 
 namespace icocal::ui {
 
-inline constexpr float kMarkerRadius = 12.0f;     ///< target marker on the visible side
-inline constexpr float kBackMarkerRadius = 8.0f;  ///< target marker behind the sphere
-inline constexpr float kBackMarkerAlpha = 0.45f;  ///< opacity of a marker behind the sphere
-inline constexpr float kLiveMarkerRadius = 9.0f;  ///< ring of the live gravity direction
+inline constexpr float kMarkerRadius = 12.0f;      ///< target marker on the visible side
+inline constexpr float kBackMarkerRadius = 8.0f;   ///< target marker behind the sphere
+inline constexpr float kBackMarkerAlpha = 0.45f;   ///< opacity of a marker behind the sphere
+inline constexpr float kLiveMarkerRadius = 17.0f;  ///< ring of the live gravity direction
 
 }  // namespace icocal::ui
