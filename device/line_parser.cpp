@@ -48,6 +48,13 @@ bool toNumber(std::string_view f, double& out) {
   return ec == std::errc{} && end == f.data() + f.size() && std::isfinite(out);
 }
 
+bool toInteger(std::string_view f, long long& out) {
+  if (!f.empty() && f.front() == '+') f.remove_prefix(1);
+  if (f.empty()) return false;
+  const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), out);
+  return ec == std::errc{} && end == f.data() + f.size();
+}
+
 bool isWord(std::string_view f) {
   if (f.empty()) return false;
   for (char c : f) {
@@ -85,9 +92,9 @@ LineOutcome parseLine(std::string_view line, LineFormat format, double time_scal
       std::size_t n = 0;
       if (!splitFields(line.substr(colon + 1), fields, n) || n < 3) return malformed();
       for (std::size_t i = 0; i < n; ++i) {
-        double v = 0.0;
-        if (!toNumber(fields[i], v) || v != std::floor(v)) return malformed();  // Raw: integers
-        if (i < 3) out.sample.axes[i] = v;
+        long long v = 0;
+        if (!toInteger(fields[i], v)) return malformed();  // Raw: carries integers only
+        if (i < 3) out.sample.axes[i] = static_cast<double>(v);
       }
       out.kind = LineKind::Sample;
       return out;

@@ -321,7 +321,7 @@ Result<DeviceProfile> parseProfile(std::string_view json_text, const std::string
   json doc;
   try {
     doc = json::parse(json_text.begin(), json_text.end());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a huge number
     return Error{where + " is not valid JSON: " + e.what() + "; fix the file or remove it"};
   }
   try {

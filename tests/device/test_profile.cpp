@@ -121,6 +121,12 @@ TEST(Profiles, NotJsonAndMissingFilesAreClearErrors) {
   auto p = parseProfile("{ \"name\": ", "cut.json");
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().message.find("'cut.json' is not valid JSON"), std::string::npos);
+  // A number beyond double (found by the fuzzer: nlohmann throws out_of_range, not parse_error).
+  auto huge = parseProfile("4e444", "huge.json");
+  ASSERT_FALSE(huge.ok());
+  EXPECT_NE(huge.error().message.find("'huge.json' is not valid JSON"), std::string::npos);
+  auto huge_field = parseProfile("{\"name\": \"x\", \"rate_hz\": 1e999}", "huge2.json");
+  ASSERT_FALSE(huge_field.ok());
   auto a = parseProfile("[1, 2]", "array.json");
   ASSERT_FALSE(a.ok());
   EXPECT_NE(a.error().message.find("must be an object"), std::string::npos);
