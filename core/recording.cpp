@@ -201,12 +201,12 @@ RecordingReader::~RecordingReader() {
 
 bool RecordingReader::fill() {
   if (begin_ > 0) {
-    std::memmove(buffer_.data(), buffer_.data() + begin_, end_ - begin_);
+    std::memmove(buffer_.get(), buffer_.get() + begin_, end_ - begin_);
     end_ -= begin_;
     begin_ = 0;
   }
-  while (end_ < buffer_.size()) {
-    const ssize_t n = ::read(fd_, buffer_.data() + end_, buffer_.size() - end_);
+  while (end_ < kBufferBytes) {
+    const ssize_t n = ::read(fd_, buffer_.get() + end_, kBufferBytes - end_);
     if (n > 0) {
       end_ += std::size_t(n);
       return true;
@@ -226,7 +226,7 @@ bool RecordingReader::fill() {
 
 bool RecordingReader::nextLine(const char*& first, const char*& last) {
   for (;;) {
-    const char* base = buffer_.data();
+    const char* base = buffer_.get();
     const void* nl = std::memchr(base + begin_, '\n', end_ - begin_);
     if (nl != nullptr || (eof_ && begin_ < end_)) {
       const std::size_t stop = nl ? std::size_t(static_cast<const char*>(nl) - base) : end_;
@@ -258,7 +258,7 @@ bool RecordingReader::nextLine(const char*& first, const char*& last) {
       }
       return false;
     }
-    if (begin_ == 0 && end_ == buffer_.size()) {  // no line end in a full buffer: discard it
+    if (begin_ == 0 && end_ == kBufferBytes) {  // no line end in a full buffer: discard it
       bytes_consumed_ += end_;
       end_ = 0;
       line_overlong_ = true;
@@ -363,7 +363,7 @@ Result<RecordingReader> RecordingReader::open(const std::string& path) {
       if (S_ISREG(st.st_mode)) r.total_bytes_ = std::uint64_t(st.st_size);
     }
   }
-  r.buffer_.resize(kBufferBytes);
+  r.buffer_.reset(new char[kBufferBytes]);
 
   // The first line that is neither blank nor a comment decides the layout.
   const char *first = nullptr, *last = nullptr;
@@ -380,7 +380,7 @@ Result<RecordingReader> RecordingReader::open(const std::string& path) {
     }
     // Where this line starts, to re-read it as data if it is not a header (fill() may have
     // moved the buffer, so this is taken after nextLine).
-    line_begin = std::size_t(first - r.buffer_.data());
+    line_begin = std::size_t(first - r.buffer_.get());
     bytes_before = r.bytes_consumed_ - (r.begin_ - line_begin);
     const char* p = skipBlanks(first, last);
     if (p == last || *p == '#') continue;

@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -100,7 +101,7 @@ class RecordingReader {
   std::string path_;
   int fd_ = -1;
   bool owns_fd_ = false;
-  std::vector<char> buffer_;  ///< kBufferBytes, allocated once
+  std::unique_ptr<char[]> buffer_;  ///< kBufferBytes, allocated once, not zeroed
   std::size_t begin_ = 0;     ///< first unconsumed byte in buffer_
   std::size_t end_ = 0;       ///< one past the last valid byte in buffer_
   bool eof_ = false;

@@ -18,3 +18,11 @@ if(TARGET icocal_device)
   icocal_add_fuzzer(fuzz_device_line fuzz_device_line.cpp icocal_device)
   icocal_add_fuzzer(fuzz_device_profile fuzz_device_profile.cpp icocal_device)
 endif()
+# The calibration-file reader and the recording reader (their sources compiled in, so
+# libFuzzer sees their coverage).
+icocal_add_fuzzer(fuzz_calibration_file fuzz_calibration_file.cpp icocal_core)
+target_sources(fuzz_calibration_file PRIVATE ${PROJECT_SOURCE_DIR}/core/calibration_file.cpp)
+target_compile_definitions(fuzz_calibration_file PRIVATE
+  ICOCAL_GOLDEN_PATH="${PROJECT_SOURCE_DIR}/tests/data/golden.icocal.json")
+icocal_add_fuzzer(fuzz_recording fuzz_recording.cpp icocal_core)
+target_sources(fuzz_recording PRIVATE ${PROJECT_SOURCE_DIR}/core/recording.cpp)
