@@ -20,7 +20,8 @@ struct AppOptions {
   bool ephemeral = false;      ///< neither read nor write settings (tests, screenshots)
   std::string journal;         ///< session journal to reopen (or create)
   double idle_report_s = 0.0;  ///< >0: idle that long with nothing changing, print CPU use, exit
-  int msaa_samples = 4;        ///< multisampling of the 3D views (1 = off)
+  int demo_samples_per_frame = 0;  ///< demo tour speed; 0: 50 headless, 8 interactive
+  int msaa_samples = 4;            ///< multisampling of the 3D views (1 = off)
 };
 
 /// Runs the app; returns the process exit status (0 on success, 1 with a message on stderr).

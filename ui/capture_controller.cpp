@@ -71,6 +71,7 @@ std::string defaultExportStem(const SensorIdentity& device, const std::string& d
         out.push_back('-');
     }
     while (!out.empty() && out.back() == '-') out.pop_back();
+    while (!out.empty() && out.front() == '-') out.erase(out.begin());
     return out;
   };
   std::string stem = clean(device.name.empty() ? device.transport : device.name);
@@ -83,8 +84,9 @@ std::string defaultExportStem(const SensorIdentity& device, const std::string& d
 CaptureController::CaptureController(const AppOptions& options, AppState& state)
     : options_(options) {
   const bool headless = !options.screenshot_path.empty() || options.bench_frames > 0;
-  demo_samples_per_frame_ =
-      headless ? kDemoSamplesPerFrameHeadless : kDemoSamplesPerFrameInteractive;
+  demo_samples_per_frame_ = options.demo_samples_per_frame > 0 ? options.demo_samples_per_frame
+                            : headless                         ? kDemoSamplesPerFrameHeadless
+                                                               : kDemoSamplesPerFrameInteractive;
   state.demo_tour = options.demo_tour;
   buffer_.resize(8192);
 }

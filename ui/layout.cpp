@@ -12,7 +12,7 @@ Layout computeLayout(float width, float height, float menu_height, float scale, 
   const float body_h = std::max(height - top - gap, 100.0f);
   // Side columns shrink together when the window is narrow, keeping the centre ≥ 40 %.
   float left = s.left_column * scale, right = s.right_column * scale;
-  const float max_sides = 0.6f * width;
+  const float max_sides = 0.6f * width - 4 * gap;
   if (left + right > max_sides) {
     const float k = max_sides / (left + right);
     left *= k;

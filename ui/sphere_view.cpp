@@ -174,48 +174,44 @@ class SphereView final : public Panel {
                 colour({0.05f, 0.06f, 0.08f}, front ? 1.0f : 0.7f), label);
   }
 
+  // The legend sits in the corners the sphere leaves free: the title top left, a vertical
+  // colour bar down the left edge, the marker states bottom left.
   void drawLegend(ImDrawList* dl, AppState& state, ImVec2 origin, ImVec2 size) {
     const float s = state.scale;
     const HeatMap& h = state.heat;
-    const float bar_w = 200 * s, bar_h = 10 * s;
-    const float box_w = std::max(bar_w, ImGui::CalcTextSize(h.title().c_str()).x) + 20 * s;
-    const ImVec2 box_min(origin.x + 8 * s, origin.y + size.y - 92 * s);
-    const ImVec2 box_max(box_min.x + box_w, origin.y + size.y - 8 * s);
-    dl->AddRectFilled(box_min, box_max, IM_COL32(18, 20, 26, 215), 6 * s);
-    ImVec2 p(box_min.x + 10 * s, box_min.y + 7 * s);
-    dl->AddText(p, IM_COL32(225, 228, 235, 255), h.title().c_str());
-    p.y += 20 * s;
+    const ImU32 text = IM_COL32(200, 203, 210, 255);
+    dl->AddText(ImVec2(origin.x + 10 * s, origin.y + 8 * s), IM_COL32(225, 228, 235, 255),
+                h.title().c_str());
     if (h.mode == HeatMap::Mode::kNone) {
-      dl->AddText(p, IM_COL32(170, 175, 185, 255), "Capture a pose to see coverage");
+      dl->AddText(ImVec2(origin.x + 10 * s, origin.y + 28 * s), IM_COL32(160, 165, 175, 255),
+                  "Capture a pose to see coverage");
     } else {
+      const float bar_w = 10 * s;
+      const float top = origin.y + 36 * s;
+      const float bar_h = std::min(170 * s, size.y * 0.42f);
+      const float x = origin.x + 12 * s;
       constexpr int kSegments = 24;
-      for (int i = 0; i < kSegments; ++i) {
+      for (int i = 0; i < kSegments; ++i) {  // t = 1 (gap) at the top, 0 (good) at the bottom
         const float t0 = static_cast<float>(i) / kSegments,
                     t1 = static_cast<float>(i + 1) / kSegments;
-        const ImU32 c0 = colour(ColourScale::at(t0)), c1 = colour(ColourScale::at(t1));
-        dl->AddRectFilledMultiColor(ImVec2(p.x + bar_w * t0, p.y),
-                                    ImVec2(p.x + bar_w * t1, p.y + bar_h), c0, c1, c1, c0);
+        const ImU32 c0 = colour(ColourScale::at(1 - t0)), c1 = colour(ColourScale::at(1 - t1));
+        dl->AddRectFilledMultiColor(ImVec2(x, top + bar_h * t0),
+                                    ImVec2(x + bar_w, top + bar_h * t1), c0, c0, c1, c1);
       }
-      // Ticks with values: log scale 9…90 for d, linear 0…90° for coverage.
       const double ticks_d[] = {9, 18, 45, 90};
       const double ticks_a[] = {0, 30, 60, 90};
       const double* ticks = h.log_scale ? ticks_d : ticks_a;
       for (int i = 0; i < 4; ++i) {
-        const float x = p.x + bar_w * h.normalised(ticks[i]);
-        dl->AddLine(ImVec2(x, p.y + bar_h), ImVec2(x, p.y + bar_h + 4 * s),
-                    IM_COL32(200, 200, 210, 255));
+        const float y = top + bar_h * (1 - h.normalised(ticks[i]));
+        dl->AddLine(ImVec2(x + bar_w, y), ImVec2(x + bar_w + 4 * s, y), text);
         char label[16];
         std::snprintf(label, sizeof label, h.log_scale ? "%.0f" : "%.0f\xc2\xb0", ticks[i]);
-        const float w = ImGui::CalcTextSize(label).x;
-        dl->AddText(ImVec2(x - (i == 0   ? 0
-                                : i == 3 ? w
-                                         : w * 0.5f),
-                           p.y + bar_h + 5 * s),
-                    IM_COL32(200, 203, 210, 255), label);
+        dl->AddText(ImVec2(x + bar_w + 7 * s, y - 8 * s), text, label);
       }
+      dl->AddText(ImVec2(x, top + bar_h + 6 * s), IM_COL32(150, 155, 168, 255),
+                  h.log_scale ? "gap \xe2\x86\x91" : "far \xe2\x86\x91");
     }
-    // Marker states.
-    p.y += 40 * s;
+    // Marker states, two per row, bottom left.
     const struct {
       TargetState state;
       const char* name;
@@ -223,11 +219,12 @@ class SphereView final : public Panel {
                  {TargetState::kNext, "next"},
                  {TargetState::kCaptured, "captured"},
                  {TargetState::kOutlier, "outlier"}};
-    float x = p.x;
-    for (const auto& k : kinds) {
-      dl->AddCircleFilled(ImVec2(x + 5 * s, p.y + 7 * s), 5 * s, colour(targetColour(k.state)));
-      dl->AddText(ImVec2(x + 13 * s, p.y), IM_COL32(200, 203, 210, 255), k.name);
-      x += 13 * s + ImGui::CalcTextSize(k.name).x + 9 * s;
+    for (int k = 0; k < 4; ++k) {
+      const float x = origin.x + 10 * s + (k % 2) * 80 * s;
+      const float y = origin.y + size.y - (k < 2 ? 44 : 24) * s;
+      dl->AddCircleFilled(ImVec2(x + 5 * s, y + 8 * s), 5 * s,
+                          colour(targetColour(kinds[k].state)));
+      dl->AddText(ImVec2(x + 14 * s, y), text, kinds[k].name);
     }
   }
 

@@ -1,0 +1,23 @@
+# icocal_ui_tests: UI logic without GL (shortcuts, camera, heat map, capture flow, panels
+# against a mock renderer), and the GUI tests that run icocal-app under xvfb-run and check
+# the picture it renders.
+if(NOT TARGET icocal_ui OR NOT TARGET icocal-app)
+  return()
+endif()
+find_program(ICOCAL_XVFB_RUN xvfb-run REQUIRED)
+add_executable(icocal_ui_tests
+  test_shortcuts.cpp
+  test_geometry.cpp
+  test_heat_map.cpp
+  test_settings.cpp
+  test_capture_flow.cpp
+  test_panels.cpp
+  test_gui_xvfb.cpp
+)
+target_link_libraries(icocal_ui_tests PRIVATE icocal_ui GTest::gtest_main icocal_warnings)
+target_compile_definitions(icocal_ui_tests PRIVATE
+  ICOCAL_APP_PATH="$<TARGET_FILE:icocal-app>"
+  ICOCAL_XVFB_RUN="${ICOCAL_XVFB_RUN}"
+  ICOCAL_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
+add_dependencies(icocal_ui_tests icocal-app)
+gtest_discover_tests(icocal_ui_tests PROPERTIES LABELS ui TIMEOUT 240 DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,159 @@
+// The panels drawn by ImGui without a GPU: a recording mock stands in for the GL renderer,
+// the key presses come through ImGui's IO as the GLFW backend would deliver them.
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include "ui/capture_controller.hpp"
+#include "ui/input.hpp"
+#include "ui/panels.hpp"
+#include "ui/renderer.hpp"
+#include "ui/theme.hpp"
+
+namespace icocal::ui {
+namespace {
+
+class RecordingRenderer final : public Renderer {
+ public:
+  struct SphereCall {
+    SphereScene scene;
+    OrbitCamera camera;
+    int width, height;
+  };
+  std::vector<SphereCall> sphere_calls;
+  std::vector<DeviceScene> device_calls;
+
+  RenderedImage renderSphere(const SphereScene& scene, const OrbitCamera& camera, int width,
+                             int height) override {
+    sphere_calls.push_back({scene, camera, width, height});
+    return {1, 11, width, height};
+  }
+  RenderedImage renderDevice(const DeviceScene& scene, int width, int height) override {
+    device_calls.push_back(scene);
+    return {2, 12, width, height};
+  }
+};
+
+class PanelsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ImGui::CreateContext();
+    ImGuiIO& io = ImGui::GetIO();
+    io.IniFilename = nullptr;
+    io.DisplaySize = ImVec2(1280, 800);
+    io.DeltaTime = 1.0f / 60.0f;
+    for (int k = 0; k < ImGuiKey_COUNT; ++k) io.KeyMap[k] = -1;
+    io.KeyMap[ImGuiKey_Space] = GLFW_KEY_SPACE;
+    io.KeyMap[ImGuiKey_Backspace] = GLFW_KEY_BACKSPACE;
+    applyTheme(1.0f);
+    loadFonts(1.0f);
+    unsigned char* pixels = nullptr;
+    int w = 0, h = 0;
+    io.Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);
+    io.Fonts->SetTexID(reinterpret_cast<ImTextureID>(1));
+    panels_ = makePanels(renderer_);
+  }
+  void TearDown() override {
+    panels_.clear();
+    ImGui::DestroyContext();
+  }
+  /// One frame as App::frame() runs it, without GL.
+  void frame(AppState& s, CaptureController& c) {
+    c.update(s);
+    ImGui::NewFrame();
+    collectShortcuts(s);
+    s.layout = computeLayout(1280, 800, ImGui::GetFrameHeight(), 1.0f, s.settings);
+    for (auto& p : panels_) p->draw(s);
+    c.apply(s);
+    ImGui::Render();
+    s.view_blits.clear();
+  }
+
+  RecordingRenderer renderer_;
+  std::vector<std::unique_ptr<Panel>> panels_;
+};
+
+AppOptions demoOptions() {
+  AppOptions o;
+  o.demo_tour = true;
+  o.ephemeral = true;
+  o.demo_samples_per_frame = 50;
+  return o;
+}
+
+TEST_F(PanelsTest, EveryPanelIsListedOnce) {
+  std::vector<std::string> titles;
+  for (const auto& p : panels_) titles.push_back(p->title());
+  for (const char* t : {"Device", "Capture", "Results", "Export", "Sphere of gravity directions",
+                        "How to hold the sensor", "Menu", "Guide"})
+    EXPECT_EQ(std::count(titles.begin(), titles.end(), t), 1) << t;
+}
+
+TEST_F(PanelsTest, ViewsHandTheRendererWhatToDraw) {
+  AppState s;
+  CaptureController c(demoOptions(), s);
+  ASSERT_TRUE(c.start(s).ok());
+  while (s.snapshot.poses.size() < 3) frame(s, c);
+  renderer_.sphere_calls.clear();
+  renderer_.device_calls.clear();
+  frame(s, c);
+  ASSERT_EQ(renderer_.sphere_calls.size(), 1u);
+  const auto& call = renderer_.sphere_calls[0];
+  EXPECT_EQ(call.scene.heat.mode, HeatMap::Mode::kCoverage);
+  EXPECT_EQ(call.scene.heat.poses.size(), 3u);
+  EXPECT_EQ(call.scene.heat_revision, s.heat_revision);
+  EXPECT_FALSE(call.camera.moved());
+  EXPECT_NEAR(call.width, s.layout.sphere_view.w, 1.0);
+  // The device view: the live body and the ghost at the next target.
+  ASSERT_EQ(renderer_.device_calls.size(), 1u);
+  ASSERT_EQ(renderer_.device_calls[0].bodies.size(), 2u);
+  EXPECT_EQ(renderer_.device_calls[0].bodies[0].alpha, 1.0f);
+  EXPECT_LT(renderer_.device_calls[0].bodies[1].alpha, 1.0f);
+  const Vec3 target = icosahedronTargets()[*s.snapshot.next_target];
+  EXPECT_NEAR((renderer_.device_calls[0].bodies[1].body_to_world * target - Vec3::UnitZ()).norm(),
+              0, 1e-9);
+}
+
+TEST_F(PanelsTest, SpaceAndBackspaceGoThroughTheShortcutTable) {
+  AppState s;
+  s.settings.auto_capture = false;
+  CaptureController c(demoOptions(), s);
+  ASSERT_TRUE(c.start(s).ok());
+  s.request(Action::kSetAutoCapture, {}, 0);
+  c.apply(s);
+  while (s.snapshot.stillness.state != StillState::kStill) frame(s, c);
+  ImGuiIO& io = ImGui::GetIO();
+  io.KeysDown[GLFW_KEY_SPACE] = true;
+  frame(s, c);
+  io.KeysDown[GLFW_KEY_SPACE] = false;
+  frame(s, c);
+  ASSERT_EQ(s.snapshot.poses.size(), 1u);
+  io.KeysDown[GLFW_KEY_BACKSPACE] = true;
+  frame(s, c);
+  io.KeysDown[GLFW_KEY_BACKSPACE] = false;
+  frame(s, c);
+  EXPECT_TRUE(s.snapshot.poses.empty());
+}
+
+TEST_F(PanelsTest, AFullTourDrawsWithoutErrorsAndKeepsTheCameraUntouched) {
+  AppState s;
+  CaptureController c(demoOptions(), s);
+  ASSERT_TRUE(c.start(s).ok());
+  int frames = 0;
+  while (!c.demoFinished() && frames < 1000) {
+    frame(s, c);
+    ++frames;
+  }
+  frame(s, c);
+  EXPECT_TRUE(c.demoFinished());
+  EXPECT_EQ(s.snapshot.poses.size(), 12u);
+  EXPECT_EQ(renderer_.sphere_calls.back().scene.heat.mode, HeatMap::Mode::kPredictionVariance);
+  EXPECT_GT(ImGui::GetDrawData()->TotalVtxCount, 1000);
+}
+
+}  // namespace
+}  // namespace icocal::ui
