@@ -10,6 +10,7 @@
 #include "core/calibration_file.hpp"
 #include "core/export.hpp"
 #include "core/recording.hpp"
+#include "core/report.hpp"
 
 #ifndef ICOCAL_TEST_DATA_DIR
 #error "ICOCAL_TEST_DATA_DIR must name tests/data"
@@ -152,6 +153,54 @@ TEST(Export, ObservationsCsvReadsBackExactly) {
     ++row;
   }
   EXPECT_EQ(row, f.observations.size());
+}
+
+TEST(Report, VerdictFollowsTheSessionThresholds) {
+  const CalibrationFile good = golden();
+  const Verdict v = judgeCalibration(good);
+  EXPECT_TRUE(v.good_enough);
+  EXPECT_EQ(v.reasons.back(), "Note: pose 7 was held for only 0.8 s");
+
+  CalibrationFile poor_design = good;
+  poor_design.fit.design.d_efficiency = 0.62;
+  const Verdict d = judgeCalibration(poor_design);
+  EXPECT_FALSE(d.good_enough);
+  ASSERT_FALSE(d.reasons.empty());
+  EXPECT_NE(d.reasons[0].find("D-efficiency 62.0 % is below 90 %"), std::string::npos)
+      << d.reasons[0];
+
+  CalibrationFile uncertain = good;
+  uncertain.fit.standard_errors(7) = 0.0051;  // Oy
+  const Verdict u = judgeCalibration(uncertain);
+  EXPECT_FALSE(u.good_enough);
+  ASSERT_FALSE(u.reasons.empty());
+  EXPECT_NE(u.reasons[0].find("Standard error of Oy is 5.10 mg (limit 2.0 mg)"), std::string::npos)
+      << u.reasons[0];
+
+  CalibrationFile scattered = good;
+  for (double& r : scattered.fit.residuals_g) r = 0.012;
+  const Verdict s = judgeCalibration(scattered);
+  EXPECT_FALSE(s.good_enough);
+  EXPECT_NE(s.reasons[0].find("Residual RMS 12.00 mg is over 10.0 mg"), std::string::npos)
+      << s.reasons[0];
+}
+
+TEST(Report, PageEscapesDeviceStringsAndShowsUnitsAndUncertainty) {
+  CalibrationFile f = golden();
+  f.sensor.name = "<script>alert(1)</script> & co";
+  const std::string html = calibrationReportHtml(f, "x.icocal.json");
+  EXPECT_EQ(html.find("<script>alert"), std::string::npos);
+  EXPECT_NE(html.find("&lt;script&gt;alert(1)&lt;/script&gt; &amp; co"), std::string::npos);
+  EXPECT_NE(html.find("<td>Oz</td><td class=\"num\">120.400</td><td class=\"num\">&plusmn; "
+                      "0.250</td><td>mg</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("Verdict: good enough to use"), std::string::npos);
+  // One bar per pose, one pose dot per pose on each disc it touches.
+  std::size_t bars = 0;
+  for (std::size_t at = 0; (at = html.find("class=\"bar\"", at)) != std::string::npos; ++at) ++bars;
+  EXPECT_EQ(bars, f.observations.size());
+  f.fit.design.d_efficiency = 0.5;
+  EXPECT_NE(calibrationReportHtml(f).find("not good enough"), std::string::npos);
 }
 
 }  // namespace
