@@ -34,6 +34,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// Frames --bench-frames runs before it starts counting (shader JIT, font upload).
+constexpr int kBenchWarmUpFrames = 10;
+
 /// Set by GLFW callbacks: something happened that may change the picture.
 struct InputFlag {
   bool changed = true;
@@ -116,6 +119,7 @@ class App {
   int frames_ = 0;
   FrameStats stats_;
   double idle_cpu_start_ = -1.0;
+  double bench_cpu_start_ = 0.0;
   Clock::time_point idle_start_;
   int idle_frames_start_ = 0;
 };
@@ -298,11 +302,18 @@ std::optional<int> App::finishFrame(Clock::time_point frame_start) {
   ++frames_;
   if (options_.bench_frames > 0) {
     glFinish();
-    stats_.add(std::chrono::duration<double, std::milli>(Clock::now() - frame_start).count());
-    if (frames_ >= options_.bench_frames) {
-      std::printf("bench %dx%d, %s: %s\n", options_.width, options_.height,
-                  reinterpret_cast<const char*>(glGetString(GL_RENDERER)),
-                  stats_.summary().c_str());
+    // The first frames compile shaders (JIT) and upload fonts: not counted.
+    if (frames_ > kBenchWarmUpFrames)
+      stats_.add(std::chrono::duration<double, std::milli>(Clock::now() - frame_start).count());
+    if (frames_ == kBenchWarmUpFrames) bench_cpu_start_ = processCpuSeconds();
+    if (frames_ >= options_.bench_frames + kBenchWarmUpFrames) {
+      // CPU time of the whole process (UI thread and llvmpipe's threads) per frame: unlike
+      // wall time, it does not grow when other programs load the machine.
+      const double cpu_ms =
+          1e3 * (processCpuSeconds() - bench_cpu_start_) / std::max(options_.bench_frames, 1);
+      std::printf("bench %dx%d, %s: %s  cpu %.2f ms/frame\n", options_.width, options_.height,
+                  reinterpret_cast<const char*>(glGetString(GL_RENDERER)), stats_.summary().c_str(),
+                  cpu_ms);
       return 0;
     }
   }

@@ -316,6 +316,14 @@ glm::mat4 DeviceScene::viewProjection(float aspect) const {
 }
 
 RenderedImage GlRenderer::renderDevice(const DeviceScene& scene, int width, int height) {
+  std::vector<long> key = {width, height, static_cast<long>(scene.bodies.size())};
+  for (const BodyInstance& b : scene.bodies) {
+    for (int i = 0; i < 9; ++i) key.push_back(std::lround(b.body_to_world(i % 3, i / 3) * 1000.0));
+    for (int i = 0; i < 3; ++i) key.push_back(std::lround(b.position[i] * 1000.0));
+    key.push_back(std::lround(b.alpha * 1000.0f));
+  }
+  if (key == device_key_ && device_image_.framebuffer != 0) return device_image_;
+  device_key_ = std::move(key);
   device_target_.begin(width, height, samples_);
   const glm::mat4 vp = scene.viewProjection(static_cast<float>(width) / static_cast<float>(height));
   glEnable(GL_DEPTH_TEST);
@@ -351,7 +359,8 @@ RenderedImage GlRenderer::renderDevice(const DeviceScene& scene, int width, int 
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
   glDisable(GL_DEPTH_TEST);
-  return device_target_.end();
+  device_image_ = device_target_.end();
+  return device_image_;
 }
 
 }  // namespace icocal::ui

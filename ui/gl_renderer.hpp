@@ -80,6 +80,10 @@ class GlRenderer final : public Renderer {
   };
   std::optional<SphereKey> sphere_key_;
   RenderedImage sphere_image_;
+  // The same for the device view: the bodies' poses rounded to ~0.06°, so sensor noise
+  // while the device is held still does not redraw it every frame.
+  std::vector<long> device_key_;
+  RenderedImage device_image_;
   GLuint line_vao_ = 0, line_vbo_ = 0;
   std::vector<float> grid_lines_;
   OffscreenTarget sphere_target_, device_target_;
