@@ -22,7 +22,7 @@ Layout computeLayout(float width, float height, float menu_height, float scale, 
   const float centre_w = std::max(width - left - right - 4 * gap, 100.0f);
   const float right_x = centre_x + centre_w + gap;
 
-  const float device_h = std::min(270.0f * scale, body_h * 0.42f);
+  const float device_h = std::min(302.0f * scale, body_h * 0.45f);
   l.device_panel = {gap, top, left, device_h};
   l.capture_panel = {gap, top + device_h + gap, left, body_h - device_h - gap};
 
