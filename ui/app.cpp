@@ -251,6 +251,7 @@ void App::frame() {
   input_.changed = false;
   state_.animating = false;
   state_.time_s = std::chrono::duration<double>(Clock::now() - start_).count();
+  capture_->poll(state_);  // hot-plug: the source list refreshes every 2 s, streaming or not
   capture_->update(state_);
   ImGui_ImplOpenGL3_NewFrame();
   ImGui_ImplGlfw_NewFrame();
