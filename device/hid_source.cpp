@@ -124,7 +124,9 @@ class HidSource final : public ImuSource {
   }
 
   void readerLoop(std::stop_token stop) override {
-    std::vector<std::uint8_t> report(static_cast<std::size_t>(profile_.report.length) + 1);
+    // Exactly one report per read: hidraw returns whole reports (report id first), and a
+    // byte-stream emulation (umockdev scripts) stays aligned.
+    std::vector<std::uint8_t> report(static_cast<std::size_t>(profile_.report.length));
     std::vector<Sample> frames(parser_->maxFrames());
     auto last_data = Clock::now();
     while (!stop.stop_requested()) {
