@@ -208,9 +208,28 @@ std::string describeRankDeficiency(std::span<const Vec3> directions) {
   const int rank = rankOf(eig);
   if (rank == kParameterCount) return {};
 
+  out << "The " << n << " poses identify only " << rank << " of the 9 parameters";
+
+  // All poses in nearly one direction: the device was hardly turned, or a wrong zero or
+  // scale lets the offset swamp gravity so every reading points the same way.
+  Vec3 mean_direction = Vec3::Zero();
+  for (const Vec3& u : unit) mean_direction += u;
+  if (mean_direction.norm() > 1e-9) {
+    mean_direction.normalize();
+    double spread = 0.0;
+    for (const Vec3& u : unit) spread = std::max(spread, angleBetween(u, mean_direction));
+    if (spread < std::numbers::pi / 6) {
+      out << ": all of them point within "
+          << static_cast<int>(std::ceil(spread * 180 / std::numbers::pi))
+          << "° of one direction. Turn the device through the 12 targets; if it was turned, the "
+             "input zero (--zero) or units per g (--scale) are wrong and the offset hides gravity.";
+      return out.str();
+    }
+  }
+
   // Each null direction of M is a combination of regressor terms the poses never excite;
-  // name the model parameters behind those terms (linear → offset, square → sensitivity,
-  // product → cross-axis).
+  // name the model parameters mostly inside that null space (linear → offset, square →
+  // sensitivity, product → cross-axis).
   static const char* kTermParameter[9] = {"Ox",  "Oy",  "Oz",  "Sxx", "Syy",
                                           "Szz", "Sxy", "Sxz", "Syz"};
   const double largest = eig.eigenvalues().cwiseAbs().maxCoeff();
@@ -222,15 +241,20 @@ std::string describeRankDeficiency(std::span<const Vec3> directions) {
   std::vector<std::string> names;
   bool cross = false;
   for (int i = 0; i < 9; ++i) {
-    if (weight[i] > 0.05) {
+    if (weight[i] > 0.5) {
       names.emplace_back(kTermParameter[i]);
       cross = cross || i >= 6;
     }
   }
-  out << "The " << n << " poses identify only " << rank << " of the 9 parameters: ";
-  for (std::size_t i = 0; i < names.size(); ++i)
-    out << (i ? (i + 1 == names.size() ? " and " : ", ") : "") << names[i];
-  out << (names.size() == 1 ? " is" : " are") << " not determined";
+  if (names.empty() || names.size() == 9) {
+    out << ": the poses lie on a regular pattern (a plane or a cone) that leaves "
+        << kParameterCount - rank << " combinations of the parameters undetermined";
+  } else {
+    out << ": ";
+    for (std::size_t i = 0; i < names.size(); ++i)
+      out << (i ? (i + 1 == names.size() ? " and " : ", ") : "") << names[i];
+    out << (names.size() == 1 ? " is" : " are") << " not determined";
+  }
   if (cross) {
     out << " (the cross-axis terms need poses that tilt two axes at once; axis-aligned poses, "
            "as in the classic 6-position calibration, never excite them)";

@@ -13,4 +13,4 @@ add_executable(icocal_core_tests
 target_link_libraries(icocal_core_tests PRIVATE icocal_core GTest::gtest_main icocal_warnings)
 target_compile_definitions(icocal_core_tests PRIVATE ICOCAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
                                                    ICOCAL_TEST_C_COMPILER="${CMAKE_C_COMPILER}")
-gtest_discover_tests(icocal_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(icocal_core_tests PROPERTIES LABELS core TIMEOUT 120 DISCOVERY_TIMEOUT 60)

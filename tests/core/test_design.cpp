@@ -164,6 +164,15 @@ TEST(Design, HorizontalPosesLeaveZTermsUndetermined) {
   EXPECT_EQ(why.find("Sxy"), std::string::npos) << why;
 }
 
+TEST(Design, PosesAllPointingOneWayPointToTheZeroAndScale) {
+  // A 16-bit ADC read without --zero: 32768 counts of offset swamp the 256 counts of gravity.
+  std::vector<Vec3> swamped;
+  for (const Vec3& t : icosahedronTargets()) swamped.push_back(Vec3(128, 128, 128) + t);
+  const std::string why = describeRankDeficiency(swamped);
+  EXPECT_NE(why.find("one direction"), std::string::npos) << why;
+  EXPECT_NE(why.find("--zero"), std::string::npos) << why;
+}
+
 TEST(NextPose, BeforeRankNineFarthestUncapturedTarget) {
   std::array<bool, kTargetCount> captured{};
   const auto& t = icosahedronTargets();
