@@ -194,44 +194,11 @@ std::string residualSvg(const CalibrationFile& f, double limit_mg) {
 }  // namespace
 
 Verdict judgeCalibration(const CalibrationFile& file, const VerdictThresholds& th) {
-  const FitResult& f = file.fit;
-  std::vector<std::string> fails, passes;
-  const std::string d_eff = format("%.1f %%", 100 * f.design.d_efficiency);
-  if (f.design.d_efficiency < th.min_d_efficiency)
-    fails.push_back("D-efficiency " + d_eff + " is below " +
-                    format("%.0f %%", 100 * th.min_d_efficiency) +
-                    ": the poses do not cover the sphere well enough; calibrate again with all "
-                    "12 targets.");
-  else
-    passes.push_back("D-efficiency " + d_eff + " ≥ " +
-                     format("%.0f %%.", 100 * th.min_d_efficiency));
-  const double rms = residualRmsMg(f);
-  if (!(rms <= th.max_residual_rms_mg))
-    fails.push_back(
-        format("Residual RMS %.2f mg is over %.1f mg: some poses were not still; "
-               "calibrate again.",
-               rms, th.max_residual_rms_mg));
-  else
-    passes.push_back(format("Residual RMS %.2f mg ≤ %.1f mg.", rms, th.max_residual_rms_mg));
-  double worst_scale = 0, worst_offset = 0;
-  for (int k = 0; k < kParameterCount; ++k) {
-    const double se = f.standard_errors(k);
-    const bool offset = k >= 6;
-    (offset ? worst_offset : worst_scale) = std::max(offset ? worst_offset : worst_scale, se);
-    const double limit = offset ? th.max_offset_stderr_g : th.max_scale_stderr;
-    if (!(se <= limit))
-      fails.push_back(std::string("Standard error of ") + kParameterNames[k] + " is " +
-                      (offset ? format("%.2f mg (limit %.1f mg)", 1000 * se, 1000 * limit)
-                              : format("%.4f (limit %.4f)", se, limit)) +
-                      ": take more poses or hold each longer.");
-  }
-  if (worst_scale <= th.max_scale_stderr && worst_offset <= th.max_offset_stderr_g)
-    passes.push_back(format("Largest standard errors %.4f (S) and %.2f mg (O) within limits.",
-                            worst_scale, 1000 * worst_offset));
+  const FitJudgement j = judgeFit(file.fit, residualRmsMg(file.fit), th);
   Verdict v;
-  v.good_enough = fails.empty();
-  v.reasons = v.good_enough ? passes : fails;
-  for (const std::string& w : f.warnings) v.reasons.push_back("Note: " + w);
+  v.good_enough = j.fails.empty();
+  v.reasons = v.good_enough ? j.passes : j.fails;
+  for (const std::string& w : file.fit.warnings) v.reasons.push_back("Note: " + w);
   return v;
 }
 

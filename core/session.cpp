@@ -395,13 +395,13 @@ void Session::recompute() {
       v.reasons.push_back(need + ".");
     }
   } else {
-    const FitResult& f = *s.fit;
-    std::vector<std::string> fails, passes;
-    const std::string d_eff = format("%.1f %%", f.design.d_efficiency * 100.0);
-    if (f.design.d_efficiency < th.min_d_efficiency) {
-      std::string msg = "D-efficiency " + d_eff + " is below " +
-                        format("%.0f %%", th.min_d_efficiency * 100.0) + ": the poses do not " +
-                        "cover the sphere well enough";
+    FitJudgement judged = judgeFit(*s.fit, s.residual_rms_mg, th);
+    std::vector<std::string>& fails = judged.fails;
+    std::vector<std::string>& passes = judged.passes;
+    if (judged.d_efficiency_failed) {
+      // The D-efficiency failure is the first; say which pose to take and which to retake.
+      std::string& msg = fails.front();
+      msg.pop_back();  // its full stop
       if (s.next_target) msg += "; take " + targetName(*s.next_target) + " next";
       // Poses taken before the first fit were matched on the uncalibrated direction: now
       // that it is calibrated, name those that really lie far from their target.
@@ -415,39 +415,7 @@ void Session::recompute() {
         }
       }
       if (!far.empty()) msg += "; retake the poses far from their target: " + far;
-      fails.push_back(msg + ".");
-    } else {
-      passes.push_back("D-efficiency " + d_eff + " ≥ " +
-                       format("%.0f %%.", th.min_d_efficiency * 100.0));
-    }
-    const std::string rms = format("%.2f mg", s.residual_rms_mg);
-    if (!(s.residual_rms_mg <= th.max_residual_rms_mg)) {
-      fails.push_back("Residual RMS " + rms + " is over " +
-                      format("%.1f mg", th.max_residual_rms_mg) +
-                      ": some poses were not still or not static; retake the outliers.");
-    } else {
-      passes.push_back("Residual RMS " + rms + " ≤ " + format("%.1f mg.", th.max_residual_rms_mg));
-    }
-    double worst_scale = 0.0, worst_offset = 0.0;
-    for (int k = 0; k < kParameterCount; ++k) {
-      const double se = f.standard_errors[k];
-      const bool is_offset = k >= 6;
-      const double limit = is_offset ? th.max_offset_stderr_g : th.max_scale_stderr;
-      if (is_offset)
-        worst_offset = std::max(worst_offset, se);
-      else
-        worst_scale = std::max(worst_scale, se);
-      if (!(se <= limit)) {
-        fails.push_back(std::string("Standard error of ") + kParameterNames[k] + " is " +
-                        (is_offset ? format("%.2f mg", se * 1000.0) + " (limit " +
-                                         format("%.1f mg", limit * 1000.0)
-                                   : format("%.4f", se) + " (limit " + format("%.4f", limit)) +
-                        "): take more poses or hold each longer.");
-      }
-    }
-    if (worst_scale <= th.max_scale_stderr && worst_offset <= th.max_offset_stderr_g) {
-      passes.push_back("Largest standard errors " + format("%.4f", worst_scale) + " (S) and " +
-                       format("%.2f mg", worst_offset * 1000.0) + " (O) within limits.");
+      msg += ".";
     }
     int outliers = 0;
     for (std::size_t i = 0; i < s.poses.size(); ++i) {
@@ -472,6 +440,47 @@ void Session::recompute() {
     v.reasons = v.good_enough ? passes : fails;
   }
   refreshLive();
+}
+
+FitJudgement judgeFit(const FitResult& f, double residual_rms_mg, const VerdictThresholds& th) {
+  FitJudgement j;
+  const std::string d_eff = format("%.1f %%", f.design.d_efficiency * 100.0);
+  if (f.design.d_efficiency < th.min_d_efficiency) {
+    j.d_efficiency_failed = true;
+    j.fails.push_back("D-efficiency " + d_eff + " is below " +
+                      format("%.0f %%", th.min_d_efficiency * 100.0) +
+                      ": the poses do not cover the sphere well enough.");
+  } else {
+    j.passes.push_back("D-efficiency " + d_eff + " ≥ " +
+                       format("%.0f %%.", th.min_d_efficiency * 100.0));
+  }
+  const std::string rms = format("%.2f mg", residual_rms_mg);
+  if (!(residual_rms_mg <= th.max_residual_rms_mg)) {
+    j.fails.push_back("Residual RMS " + rms + " is over " +
+                      format("%.1f mg", th.max_residual_rms_mg) +
+                      ": some poses were not still or not static; retake the outliers.");
+  } else {
+    j.passes.push_back("Residual RMS " + rms + " ≤ " + format("%.1f mg.", th.max_residual_rms_mg));
+  }
+  double worst_scale = 0.0, worst_offset = 0.0;
+  for (int k = 0; k < kParameterCount; ++k) {
+    const double se = f.standard_errors[k];
+    const bool is_offset = k >= 6;
+    const double limit = is_offset ? th.max_offset_stderr_g : th.max_scale_stderr;
+    (is_offset ? worst_offset : worst_scale) = std::max(is_offset ? worst_offset : worst_scale, se);
+    if (!(se <= limit)) {
+      j.fails.push_back(std::string("Standard error of ") + kParameterNames[k] + " is " +
+                        (is_offset ? format("%.2f mg", se * 1000.0) + " (limit " +
+                                         format("%.1f mg", limit * 1000.0)
+                                   : format("%.4f", se) + " (limit " + format("%.4f", limit)) +
+                        "): take more poses or hold each longer.");
+    }
+  }
+  if (worst_scale <= th.max_scale_stderr && worst_offset <= th.max_offset_stderr_g) {
+    j.passes.push_back("Largest standard errors " + format("%.4f", worst_scale) + " (S) and " +
+                       format("%.2f mg", worst_offset * 1000.0) + " (O) within limits.");
+  }
+  return j;
 }
 
 void Session::refreshLive() {

@@ -43,6 +43,18 @@ struct VerdictThresholds {
   bool reject_outliers = true;         ///< an outlier pose makes the verdict "not yet"
 };
 
+/// The figures of a fit judged against the thresholds: each failed figure with what to do,
+/// and each passed one. The Session adds its own pose hints; the report uses it as it is.
+struct FitJudgement {
+  std::vector<std::string> fails;
+  std::vector<std::string> passes;
+  bool d_efficiency_failed = false;
+};
+
+/// Judges D-efficiency, the residual RMS over the poses (mg) and every standard error.
+FitJudgement judgeFit(const FitResult& fit, double residual_rms_mg,
+                      const VerdictThresholds& thresholds);
+
 /// Everything a session is configured with (journaled with the device identity).
 struct SessionOptions {
   StillnessOptions stillness;
