@@ -26,7 +26,9 @@ gtest_discover_tests(icocal_device_tests
 foreach(suite UmockdevHid UmockdevUsb)
   add_test(NAME device_${suite}
            COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:icocal_device_tests> --gtest_filter=${suite}.*)
-  set_tests_properties(device_${suite} PROPERTIES LABELS "device;umockdev" TIMEOUT 60)
+  # Under ASan the umockdev preload comes before the ASan runtime: allow that.
+  set_tests_properties(device_${suite} PROPERTIES LABELS "device;umockdev" TIMEOUT 60
+    ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0")
 endforeach()
 
 # The CLI against devices: `icocal devices` and `icocal stream` under umockdev-run (recorded
@@ -39,10 +41,12 @@ if(TARGET icocal)
                --script /dev/hidraw0=${D}/mu-imu-hid-stream.script --)
   add_test(NAME device_cli_devices_hid COMMAND ${HID_MOCK} $<TARGET_FILE:icocal> devices)
   set_tests_properties(device_cli_devices_hid PROPERTIES LABELS "device;umockdev" TIMEOUT 30
+    ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0"
     PASS_REGULAR_EXPRESSION "hid:1209:a345:REF-0001 +hid +icocal reference mu-IMU")
   add_test(NAME device_cli_stream_hid
            COMMAND ${HID_MOCK} $<TARGET_FILE:icocal> stream --source hid:1209:a345 --seconds 1 --json)
   set_tests_properties(device_cli_stream_hid PROPERTIES LABELS "device;umockdev" TIMEOUT 30
+    ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0"
     PASS_REGULAR_EXPRESSION "\"malformed\": 1,.*\"samples\": 270,.*\"status\": \"streaming\"")
   add_test(NAME device_cli_stream_sim
            COMMAND $<TARGET_FILE:icocal> stream --source sim:2 --seconds 1 --json)
