@@ -24,9 +24,9 @@ std::string benchDir() {
   return std::string(t && *t ? t : "/tmp") + "/";
 }
 
-// A recording of about `megabytes` MB, written once (kept in $TMPDIR for later runs): a 100 Hz ADXL345 stream in
-// counts, `t,x,y,z,temperature` ("12.34,-15,3,260,23.5"): the common case. With `in_g`, the
-// imu_tk-like form with the axes in g to 6 decimals.
+// A recording of about `megabytes` MB, written once (kept in $TMPDIR for later runs): a 100 Hz
+// ADXL345 stream in counts, `t,x,y,z,temperature` ("12.34,-15,3,260,23.5"): the common case. With
+// `in_g`, the imu_tk-like form with the axes in g to 6 decimals.
 const std::string& recordingFile(bool in_g) {
   static std::string paths[2];
   std::string& path = paths[in_g ? 1 : 0];

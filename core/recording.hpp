@@ -102,8 +102,8 @@ class RecordingReader {
   int fd_ = -1;
   bool owns_fd_ = false;
   std::unique_ptr<char[]> buffer_;  ///< kBufferBytes, allocated once, not zeroed
-  std::size_t begin_ = 0;     ///< first unconsumed byte in buffer_
-  std::size_t end_ = 0;       ///< one past the last valid byte in buffer_
+  std::size_t begin_ = 0;           ///< first unconsumed byte in buffer_
+  std::size_t end_ = 0;             ///< one past the last valid byte in buffer_
   bool eof_ = false;
   RecordingLayout layout_;
   std::vector<signed char> column_roles_;  ///< role of each column up to the last one used
