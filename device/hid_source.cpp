@@ -103,12 +103,8 @@ class HidSource final : public ImuSource {
       setStatus(ConnectionStatus::Closed, opened.error().message);
       return opened;
     }
-    info_.profile = profile_.name;
-    info_.units = profile_.units;
-    info_.input = profile_.inputUnits();
-    info_.rate_hz = profile_.rate_hz;
-    const double lo = profile_.zero.minCoeff() - profile_.range_g * profile_.sensitivity;
-    const double hi = profile_.zero.maxCoeff() + profile_.range_g * profile_.sensitivity - 1.0;
+    profile_.describe(info_);
+    const auto [lo, hi] = profile_.countRange();
     parser_.emplace(profile_.report, profile_.rate_hz, lo, hi);
     setStatus(ConnectionStatus::Open);
     return Ok{};

@@ -42,6 +42,17 @@ InputUnits DeviceProfile::inputUnits() const {
   return u;
 }
 
+void DeviceProfile::describe(DeviceInfo& info) const {
+  info.profile = name;
+  info.units = units;
+  info.input = inputUnits();
+  info.rate_hz = rate_hz;
+}
+
+std::pair<double, double> DeviceProfile::countRange() const {
+  return {zero.minCoeff() - range_g * sensitivity, zero.maxCoeff() + range_g * sensitivity - 1.0};
+}
+
 namespace {
 
 // Thrown inside the parser only, turned into an Error at parseProfile's boundary.

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/model.hpp"
@@ -98,6 +99,10 @@ struct DeviceProfile {
 
   /// The nominal input units of the profile.
   InputUnits inputUnits() const;
+  /// Fills what the profile says of a device: profile name, units, input units and rate.
+  void describe(DeviceInfo& info) const;
+  /// Counts a reading can take within the range: [min zero − range, max zero + range − 1].
+  std::pair<double, double> countRange() const;
 };
 
 /// Parses and validates a profile. Errors name the file and the field: "profile

@@ -54,10 +54,7 @@ class SerialSource final : public ImuSource {
     auto profile = resolveProfile(options_, Transport::Serial, info_.vid, info_.pid);
     if (profile) {
       profile_ = std::move(profile).value();
-      info_.profile = profile_->name;
-      info_.units = profile_->units;
-      info_.input = profile_->inputUnits();
-      info_.rate_hz = profile_->rate_hz;
+      profile_->describe(info_);
       format_ = profile_->line_format;
       time_scale_ = profile_->time_scale;
     } else if (!options_.profile.empty()) {

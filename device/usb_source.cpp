@@ -77,12 +77,8 @@ class UsbSource final : public ImuSource {
       setStatus(ConnectionStatus::Closed, opened.error().message);
       return opened;
     }
-    info_.profile = profile_.name;
-    info_.units = profile_.units;
-    info_.input = profile_.inputUnits();
-    info_.rate_hz = profile_.rate_hz;
-    const double lo = profile_.zero.minCoeff() - profile_.range_g * profile_.sensitivity;
-    const double hi = profile_.zero.maxCoeff() + profile_.range_g * profile_.sensitivity - 1.0;
+    profile_.describe(info_);
+    const auto [lo, hi] = profile_.countRange();
     parser_.emplace(profile_.report, profile_.rate_hz, lo, hi);
     if (libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG) && !hotplug_) {
       hotplug_ = libusb_hotplug_register_callback(ctx_, LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED,
