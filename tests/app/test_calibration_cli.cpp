@@ -17,6 +17,7 @@
 
 #include "core/calibration_file.hpp"
 #include "core/recording.hpp"
+#include "tests/support/cli_test.hpp"
 
 #ifndef ICOCAL_CLI
 #error "ICOCAL_CLI must name the icocal executable"
@@ -29,43 +30,12 @@ namespace fs = std::filesystem;
 
 const std::string kGolden = std::string(ICOCAL_TEST_DATA_DIR) + "/golden.icocal.json";
 
-struct ProcessResult {
-  int status = -1;
-  std::string out, err;
-};
+using test_support::CliTest;
+using test_support::ProcessResult;
+using test_support::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class CalibrationCli : public ::testing::Test {
+class CalibrationCli : public CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("icocal-app-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  // Runs a shell command line, capturing stdout and stderr.
-  ProcessResult sh(const std::string& command) {
-    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = command + " >" + out.string() + " 2>" + err.string();
-    ProcessResult r;
-    const int raw = std::system(cmd.c_str());
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-  ProcessResult icocal(const std::string& args) { return sh(std::string(ICOCAL_CLI) + " " + args); }
-
   // A recording in counts, `t,x,y,z,temperature`, with malformed rows at the given lines.
   std::string writeRecording(const std::string& name, std::size_t rows,
                              const std::vector<std::size_t>& bad_lines = {}) {
@@ -87,8 +57,6 @@ class CalibrationCli : public ::testing::Test {
     std::fclose(f);
     return p;
   }
-
-  fs::path dir_;
 };
 
 // Every output row is the core's calibration of the same input row, t and temperature as read.

@@ -12,53 +12,23 @@
 #include <nlohmann/json.hpp>
 
 #include "core/design.hpp"
+#include "tests/support/cli_test.hpp"
 
 namespace icocal {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct ProcessResult {
-  int status = -1;
-  std::string out, err;
-};
+using test_support::CliTest;
+using test_support::ProcessResult;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class Cli : public ::testing::Test {
+class Cli : public CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("icocal-cli-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  ProcessResult icocal(const std::string& args) {
-    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd =
-        std::string(ICOCAL_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
-    ProcessResult r;
-    const int raw = std::system(cmd.c_str());
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-
   fs::path write(const std::string& name, const std::string& text) {
     const fs::path p = dir_ / name;
     std::ofstream(p) << text;
     return p;
   }
-
-  fs::path dir_;
 };
 
 /// Poses of a sensor with known S and O, as counts (units per g = scale), with noise.
