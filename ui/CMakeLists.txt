@@ -62,6 +62,7 @@ add_library(icocal_ui STATIC
   export_panel.cpp
   guide_overlay.cpp
   panels.cpp
+  overlay.cpp
   app.cpp
 )
 target_include_directories(icocal_ui PUBLIC ${PROJECT_SOURCE_DIR})

@@ -100,7 +100,8 @@ class App {
   void saveSettingsIfNeeded();
   bool waitForEvents();
   void frame();
-  std::optional<int> finishFrame(Clock::time_point frame_start);
+  std::optional<int> benchFrame(Clock::time_point frame_start);
+  std::optional<int> screenshotFrame();
   bool idleReportDue();
   bool headless() const { return !options_.screenshot_path.empty() || options_.bench_frames > 0; }
 
@@ -296,47 +297,49 @@ void App::frame() {
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   state_.view_blits.clear();
+  // Drain the pipeline before ImGui's pass. On Mesa's llvmpipe, the software renderer this app
+  // is measured on, ImGui's buffer uploads otherwise wait on the views' draws and blits in a
+  // slower way: the frame's p95 went from 15 ms to 9.5 ms and its CPU time from 16 to 13.8 ms
+  // (docs/gui.md). On a GPU the wait is a few microseconds.
+  glFinish();
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 }
 
-std::optional<int> App::finishFrame(Clock::time_point frame_start) {
-  ++frames_;
-  if (options_.bench_frames > 0) {
-    glFinish();
-    // The first frames compile shaders (JIT) and upload fonts: not counted.
-    if (frames_ > kBenchWarmUpFrames)
-      stats_.add(std::chrono::duration<double, std::milli>(Clock::now() - frame_start).count());
-    if (frames_ == kBenchWarmUpFrames) bench_cpu_start_ = processCpuSeconds();
-    if (frames_ >= options_.bench_frames + kBenchWarmUpFrames) {
-      // CPU time of the whole process (UI thread and llvmpipe's threads) per frame: unlike
-      // wall time, it does not grow when other programs load the machine.
-      const double cpu_ms =
-          1e3 * (processCpuSeconds() - bench_cpu_start_) / std::max(options_.bench_frames, 1);
-      std::printf("bench %dx%d, %s: %s  cpu %.2f ms/frame\n", options_.width, options_.height,
-                  reinterpret_cast<const char*>(glGetString(GL_RENDERER)), stats_.summary().c_str(),
-                  cpu_ms);
-      return 0;
-    }
+std::optional<int> App::benchFrame(Clock::time_point frame_start) {
+  // A frame's time runs from the start of its work to the end of its swap, with the GL
+  // pipeline drained: what a user waits for between two pictures.
+  glFinish();
+  if (frames_ > kBenchWarmUpFrames)
+    stats_.add(std::chrono::duration<double, std::milli>(Clock::now() - frame_start).count());
+  if (frames_ == kBenchWarmUpFrames) bench_cpu_start_ = processCpuSeconds();
+  if (frames_ < options_.bench_frames + kBenchWarmUpFrames) return std::nullopt;
+  // CPU time of the whole process (UI thread and llvmpipe's threads) per frame: unlike wall
+  // time, it does not grow when other programs load the machine. The first frames compile
+  // shaders (JIT) and upload fonts: not counted.
+  const double cpu_ms =
+      1e3 * (processCpuSeconds() - bench_cpu_start_) / std::max(options_.bench_frames, 1);
+  std::printf("bench %dx%d, %s: %s  cpu %.2f ms/frame\n", options_.width, options_.height,
+              reinterpret_cast<const char*>(glGetString(GL_RENDERER)), stats_.summary().c_str(),
+              cpu_ms);
+  return 0;
+}
+
+std::optional<int> App::screenshotFrame() {
+  const bool done =
+      options_.frames > 0 ? frames_ >= options_.frames : capture_->demoFinished() && frames_ > 3;
+  if (!done && frames_ <= 200000) return std::nullopt;
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(window_, &w, &h);
+  if (auto st = writeScreenshot(options_.screenshot_path, w, h); !st) {
+    std::fprintf(stderr, "icocal-app: %s\n", st.error().message.c_str());
+    return 1;
   }
-  if (!options_.screenshot_path.empty()) {
-    const bool done =
-        options_.frames > 0 ? frames_ >= options_.frames : capture_->demoFinished() && frames_ > 3;
-    if (done || frames_ > 200000) {
-      int w = 0, h = 0;
-      glfwGetFramebufferSize(window_, &w, &h);
-      if (auto st = writeScreenshot(options_.screenshot_path, w, h); !st) {
-        std::fprintf(stderr, "icocal-app: %s\n", st.error().message.c_str());
-        return 1;
-      }
-      std::printf("screenshot %s (%dx%d, %d frames)\n", options_.screenshot_path.c_str(), w, h,
-                  frames_);
-      // Where the sphere view's image is, so a test can find the markers with the camera math.
-      const Rect& v = state_.sphere_image_rect;
-      std::printf("sphere view %.0f,%.0f %.0fx%.0f\n", v.x, v.y, v.w, v.h);
-      return 0;
-    }
-  }
-  return std::nullopt;
+  std::printf("screenshot %s (%dx%d, %d frames)\n", options_.screenshot_path.c_str(), w, h,
+              frames_);
+  // Where the sphere view's image is, so a test can find the markers with the camera math.
+  const Rect& v = state_.sphere_image_rect;
+  std::printf("sphere view %.0f,%.0f %.0fx%.0f\n", v.x, v.y, v.w, v.h);
+  return 0;
 }
 
 bool App::idleReportDue() {
@@ -372,8 +375,14 @@ int App::run() {
     if (!waitForEvents()) continue;  // idles here while nothing changes
     const auto t0 = Clock::now();
     frame();
-    if (auto exit_status = finishFrame(t0)) return *exit_status;  // headless modes
+    ++frames_;
+    // The headless modes: a screenshot reads the back buffer before the swap, the frame-time
+    // benchmark counts the swap.
+    if (!options_.screenshot_path.empty())
+      if (auto exit_status = screenshotFrame()) return *exit_status;
     glfwSwapBuffers(window_);
+    if (options_.bench_frames > 0)
+      if (auto exit_status = benchFrame(t0)) return *exit_status;
   }
   saveSettingsIfNeeded();
   return 0;

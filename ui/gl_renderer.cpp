@@ -2,8 +2,11 @@
 
 #include <cmath>
 
+#include <imgui_impl_opengl3.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
+
+#include "ui/overlay.hpp"
 
 namespace icocal::ui {
 
@@ -249,8 +252,10 @@ void GlRenderer::drawLines(const std::vector<float>& vertices, const glm::mat4& 
 
 RenderedImage GlRenderer::renderSphere(const SphereScene& scene, const OrbitCamera& camera,
                                        int width, int height) {
-  const SphereKey key{camera.yaw_deg, camera.pitch_deg,    camera.distance, camera.fov_y_deg, width,
-                      height,         scene.heat_revision, scene.grid,      scene.axes};
+  const std::uint64_t overlay = scene.overlay ? scene.overlay->fingerprint() : 0;
+  const SphereKey key{camera.yaw_deg, camera.pitch_deg, camera.distance,     camera.fov_y_deg,
+                      width,          height,           scene.heat_revision, overlay,
+                      scene.grid,     scene.axes};
   if (sphere_key_ && *sphere_key_ == key)
     return sphere_image_;  // nothing changed: the last image is still right
   sphere_key_ = key;
@@ -306,6 +311,11 @@ RenderedImage GlRenderer::renderSphere(const SphereScene& scene, const OrbitCame
   }
   glDisable(GL_BLEND);
   glDisable(GL_DEPTH_TEST);
+  if (scene.overlay && !scene.overlay->empty()) {
+    // ImGui's backend draws into the bound framebuffer, saving and restoring the GL state.
+    const ImVec2 scale(scene.overlay_scale, scene.overlay_scale);
+    ImGui_ImplOpenGL3_RenderDrawData(scene.overlay->drawData(scale));
+  }
   sphere_image_ = sphere_target_.end();
   return sphere_image_;
 }

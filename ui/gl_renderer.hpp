@@ -74,7 +74,7 @@ class GlRenderer final : public Renderer {
   struct SphereKey {
     float yaw = 0, pitch = 0, distance = 0, fov = 0;
     int width = 0, height = 0;
-    std::uint64_t heat_revision = 0;
+    std::uint64_t heat_revision = 0, overlay = 0;
     bool grid = false, axes = false;
     bool operator==(const SphereKey&) const = default;
   };

@@ -16,12 +16,18 @@
 
 namespace icocal::ui {
 
-/// What the sphere view's 3D pass draws (markers and labels are 2D overlays on top).
+class Overlay;
+
+/// What the sphere view's image shows: the 3D pass, then the markers, dots and labels that
+/// change only with the captures or the camera (the live direction is drawn over the image
+/// every frame).
 struct SphereScene {
   HeatMap heat;
   std::uint64_t heat_revision = 0;  ///< changes whenever heat changes (values are cached)
   bool grid = true;                 ///< latitude/longitude lines every 30°
   bool axes = true;                 ///< sensor X (red), Y (green), Z (blue) through the sphere
+  Overlay* overlay = nullptr;       ///< 2D drawing baked into the image, or none
+  float overlay_scale = 1.0f;       ///< framebuffer pixels per overlay unit
 };
 
 /// One drawing of the wearable's body.

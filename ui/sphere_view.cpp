@@ -9,6 +9,7 @@
 
 #include "ui/app_state.hpp"
 #include "ui/geometry.hpp"
+#include "ui/overlay.hpp"
 #include "ui/panels.hpp"
 #include "ui/renderer.hpp"
 #include "ui/sphere_view_style.hpp"
@@ -57,10 +58,35 @@ class SphereView final : public Panel {
     if (ImGui::IsItemHovered() && io.MouseWheel != 0) camera.zoom(io.MouseWheel);
     if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(0)) camera.reset();
 
+    auto project = [&](const Vec3& p) {
+      ScreenPoint s = camera.project(p, size.x, size.y);
+      s.x += origin.x;
+      s.y += origin.y;
+      return s;
+    };
+    const float scale = state.scale;
+    const SphereModel& m = state.sphere;
+
+    // What changes only with the captures or the camera goes into the image.
+    ImDrawList* baked = overlay_.begin(origin, size);
+    drawAxisLabels(baked, project, scale);
+    drawObservations(baked, m, project, scale);
+    // The 12 targets: back ones first (smaller, translucent), then the front ones.
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int i = 0; i < kTargetCount; ++i) {
+        const ScreenPoint s = project(icosahedronTargets()[i]);
+        if (s.in_front != (pass == 1)) continue;
+        drawTargetMarker(baked, ImVec2(s.x, s.y), i, m.targets[i], s.in_front, scale);
+      }
+    }
+    drawLegend(baked, state, origin, size);
+
     SphereScene scene;
     scene.heat = state.heatMap();
     scene.heat_revision = state.heat_revision;
+    scene.overlay = &overlay_;
     const ImVec2 fb_scale = io.DisplayFramebufferScale;
+    scene.overlay_scale = fb_scale.x;
     const int px_w = static_cast<int>(size.x * fb_scale.x),
               px_h = static_cast<int>(size.y * fb_scale.y);
     const RenderedImage image = renderer_.renderSphere(scene, camera, px_w, px_h);
@@ -71,47 +97,23 @@ class SphereView final : public Panel {
         {image.framebuffer, image.width, image.height, Rect{origin.x, origin.y, size.x, size.y}});
     state.sphere_image_rect = Rect{origin.x, origin.y, size.x, size.y};
     dl->PushClipRect(origin, end, true);
-    auto project = [&](const Vec3& p) {
-      ScreenPoint s = camera.project(p, size.x, size.y);
-      s.x += origin.x;
-      s.y += origin.y;
-      return s;
-    };
-    const float scale = state.scale;
-    const SphereModel& m = state.sphere;
 
-    // Axis labels at the tips of the axis lines.
-    const char* axis_names[3] = {"X", "Y", "Z"};
-    const Rgb axis_colours[3] = {
-        {0.95f, 0.40f, 0.40f}, {0.45f, 0.88f, 0.45f}, {0.45f, 0.62f, 1.0f}};
-    for (int a = 0; a < 3; ++a) {
-      Vec3 tip = Vec3::Zero();
-      tip[a] = 1.55;
-      const ScreenPoint s = project(tip);
-      dl->AddText(ImVec2(s.x - 4 * scale, s.y - 8 * scale), colour(axis_colours[a]), axis_names[a]);
-    }
-
-    // Observation dots (as measured), behind the markers.
-    for (const Vec3& d : m.observations) {
-      const ScreenPoint s = project(d);
-      const float alpha = s.in_front ? 1.0f : 0.35f;
-      dl->AddCircleFilled(ImVec2(s.x, s.y), 3.2f * scale, colour(observationColour(), alpha));
-      dl->AddCircle(ImVec2(s.x, s.y), 3.2f * scale, colour({1, 1, 1}, 0.8f * alpha), 12, 1.0f);
-    }
-
-    // Guide arc from the live direction to the next target.
+    // The live direction, drawn over the image every frame: the guide arc to the next target
+    // (stopping at its marker, so the number stays readable), the trail, and the ring, which
+    // encloses a target when the sensor is held there.
     if (m.live && m.next_target) {
-      const auto arc = greatCircleArc(*m.live, icosahedronTargets()[*m.next_target], 48);
+      const Vec3& target = icosahedronTargets()[*m.next_target];
+      const ScreenPoint t = project(target);
+      const float keep_out = (kMarkerRadius + 6.0f) * scale;
+      const auto arc = greatCircleArc(*m.live, target, 48);
       for (std::size_t i = 0; i + 1 < arc.size(); i += 2) {  // dashed
         const ScreenPoint a = project(arc[i] * 1.01), b = project(arc[i + 1] * 1.01);
+        if (std::hypot(b.x - t.x, b.y - t.y) < keep_out) break;
         const bool front = camera.facesCamera(arc[i]);
         dl->AddLine(ImVec2(a.x, a.y), ImVec2(b.x, b.y),
                     colour(targetColour(TargetState::kNext), front ? 0.95f : 0.35f), 2.0f * scale);
       }
     }
-
-    // Live direction with its trail, under the markers: its ring encloses a target when the
-    // sensor is held there.
     if (m.live) {
       std::vector<ImVec2> points;
       for (const Vec3& d : m.trail) {
@@ -129,19 +131,16 @@ class SphereView final : public Panel {
                     24, 4.5f * scale);
       dl->AddCircle(ImVec2(s.x, s.y), kLiveMarkerRadius * scale, colour(liveColour(), alpha), 24,
                     2.5f * scale);
-      dl->AddCircleFilled(ImVec2(s.x, s.y), 2.5f * scale, colour(liveColour(), alpha));
-    }
-
-    // The 12 targets: back ones first (smaller, translucent), then the front ones.
-    for (int pass = 0; pass < 2; ++pass) {
-      for (int i = 0; i < kTargetCount; ++i) {
-        const ScreenPoint s = project(icosahedronTargets()[i]);
-        if (s.in_front != (pass == 1)) continue;
-        drawTargetMarker(dl, ImVec2(s.x, s.y), i, m.targets[i], s.in_front, scale);
+      // The centre dot, unless it would cover a marker's number.
+      bool over_marker = false;
+      for (const Vec3& t : icosahedronTargets()) {
+        const ScreenPoint p = project(t);
+        over_marker =
+            over_marker || (p.in_front && std::hypot(p.x - s.x, p.y - s.y) < kMarkerRadius * scale);
       }
+      if (!over_marker)
+        dl->AddCircleFilled(ImVec2(s.x, s.y), 2.5f * scale, colour(liveColour(), alpha));
     }
-
-    drawLegend(dl, state, origin, size);
 
     // Reset button and hint, top right.
     dl->PopClipRect();
@@ -155,8 +154,33 @@ class SphereView final : public Panel {
     }
   }
 
-  void drawTargetMarker(ImDrawList* dl, ImVec2 c, int index, TargetState s, bool front,
-                        float scale) {
+  template <typename Project>
+  static void drawAxisLabels(ImDrawList* dl, const Project& project, float scale) {
+    const char* axis_names[3] = {"X", "Y", "Z"};
+    const Rgb axis_colours[3] = {
+        {0.95f, 0.40f, 0.40f}, {0.45f, 0.88f, 0.45f}, {0.45f, 0.62f, 1.0f}};
+    for (int a = 0; a < 3; ++a) {
+      Vec3 tip = Vec3::Zero();
+      tip[a] = 1.55;
+      const ScreenPoint s = project(tip);
+      dl->AddText(ImVec2(s.x - 4 * scale, s.y - 8 * scale), colour(axis_colours[a]), axis_names[a]);
+    }
+  }
+
+  /// The observations as measured.
+  template <typename Project>
+  static void drawObservations(ImDrawList* dl, const SphereModel& m, const Project& project,
+                               float scale) {
+    for (const Vec3& d : m.observations) {
+      const ScreenPoint s = project(d);
+      const float alpha = s.in_front ? 1.0f : 0.35f;
+      dl->AddCircleFilled(ImVec2(s.x, s.y), 3.2f * scale, colour(observationColour(), alpha));
+      dl->AddCircle(ImVec2(s.x, s.y), 3.2f * scale, colour({1, 1, 1}, 0.8f * alpha), 12, 1.0f);
+    }
+  }
+
+  static void drawTargetMarker(ImDrawList* dl, ImVec2 c, int index, TargetState s, bool front,
+                               float scale) {
     const float radius = (front ? kMarkerRadius : kBackMarkerRadius) * scale;
     const float alpha = front ? 1.0f : kBackMarkerAlpha;
     if (s == TargetState::kNext && front)
@@ -229,6 +253,7 @@ class SphereView final : public Panel {
   }
 
   Renderer& renderer_;
+  Overlay overlay_;
 };
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "ui/capture_controller.hpp"
 #include "ui/input.hpp"
+#include "ui/overlay.hpp"
 #include "ui/panels.hpp"
 #include "ui/renderer.hpp"
 #include "ui/theme.hpp"
@@ -23,13 +24,18 @@ class RecordingRenderer final : public Renderer {
     SphereScene scene;
     OrbitCamera camera;
     int width, height;
+    std::uint64_t overlay_fingerprint;  // the overlay is redrawn every frame: kept at the call
+    int overlay_vertices;
   };
   std::vector<SphereCall> sphere_calls;
   std::vector<DeviceScene> device_calls;
 
   RenderedImage renderSphere(const SphereScene& scene, const OrbitCamera& camera, int width,
                              int height) override {
-    sphere_calls.push_back({scene, camera, width, height});
+    const bool baked = scene.overlay != nullptr;
+    sphere_calls.push_back({scene, camera, width, height,
+                            baked ? scene.overlay->fingerprint() : 0,
+                            baked ? scene.overlay->drawData({1, 1})->TotalVtxCount : 0});
     return {1, 11, width, height};
   }
   RenderedImage renderDevice(const DeviceScene& scene, int width, int height) override {
@@ -116,6 +122,30 @@ TEST_F(PanelsTest, ViewsHandTheRendererWhatToDraw) {
   const Vec3 target = icosahedronTargets()[*s.snapshot.next_target];
   EXPECT_NEAR((renderer_.device_calls[0].bodies[1].body_to_world * target - Vec3::UnitZ()).norm(),
               0, 1e-9);
+}
+
+TEST_F(PanelsTest, TheSphereImageChangesWithTheCapturesNotWithTheLiveDirection) {
+  AppState s;
+  CaptureController c(demoOptions(), s);
+  ASSERT_TRUE(c.start(s).ok());
+  while (s.snapshot.poses.size() < 2) frame(s, c);
+  // Two frames with the same poses but the sensor moving: the markers, dots and legend baked
+  // into the image are the same, so the renderer can keep its image.
+  frame(s, c);
+  const Vec3 live_before = *s.sphere.live;
+  const std::size_t poses = s.snapshot.poses.size();
+  frame(s, c);
+  ASSERT_EQ(s.snapshot.poses.size(), poses);
+  EXPECT_GT((*s.sphere.live - live_before).norm(), 0.0);
+  const auto& calls = renderer_.sphere_calls;
+  ASSERT_GE(calls.size(), 2u);
+  EXPECT_GT(calls.back().overlay_vertices, 500);  // 12 markers with their numbers, the legend
+  EXPECT_EQ(calls[calls.size() - 1].overlay_fingerprint,
+            calls[calls.size() - 2].overlay_fingerprint);
+  // A capture changes a marker's colour, and so the fingerprint.
+  while (s.snapshot.poses.size() == poses) frame(s, c);
+  frame(s, c);
+  EXPECT_NE(calls.back().overlay_fingerprint, calls[calls.size() - 3].overlay_fingerprint);
 }
 
 TEST_F(PanelsTest, SpaceAndBackspaceGoThroughTheShortcutTable) {
