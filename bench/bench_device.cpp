@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <string>
 #include <thread>
 #include <vector>
@@ -99,16 +100,12 @@ void BM_ReportParseAndQueueTwoThreads(benchmark::State& state) {
 BENCHMARK(BM_ReportParseAndQueueTwoThreads)->UseRealTime();
 
 // MotionCal `Raw:` lines: split a received chunk into lines, parse, queue.
-void BM_SerialRawLinesParseAndQueue(benchmark::State& state) {
-  std::string chunk;
-  for (int i = 0; i < 64; ++i) {
-    chunk += "Raw:" + std::to_string(-120 + i) + ",8000," + std::to_string(310 - i) +
-             ",1,2,3,-400,500,600\r\n";
-  }
+// Lines split from 64-line chunks, parsed, and queued, as the serial reader thread does.
+void parseAndQueueLines(benchmark::State& state, const std::string& chunk) {
   LineSplitter split;
   SampleRing ring(1 << 16);
   std::vector<Sample> drained(4096);
-  std::string line;
+  std::string_view line;
   bool overlong = false;
   std::uint64_t samples = 0;
   for (auto _ : state) {
@@ -125,7 +122,30 @@ void BM_SerialRawLinesParseAndQueue(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(samples));
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * chunk.size()));
 }
+
+// MotionCal's `Raw:ax,ay,az,gx,gy,gz,mx,my,mz` (integers).
+void BM_SerialRawLinesParseAndQueue(benchmark::State& state) {
+  std::string chunk;
+  for (int i = 0; i < 64; ++i) {
+    chunk += "Raw:" + std::to_string(-120 + i) + ",8000," + std::to_string(310 - i) +
+             ",1,2,3,-400,500,600\r\n";
+  }
+  parseAndQueueLines(state, chunk);
+}
 BENCHMARK(BM_SerialRawLinesParseAndQueue);
+
+// Plain `t,x,y,z` lines in g with a millisecond time stamp (decimal fractions).
+void BM_SerialTxyzLinesParseAndQueue(benchmark::State& state) {
+  std::string chunk;
+  char line[64];
+  for (int i = 0; i < 64; ++i) {
+    std::snprintf(line, sizeof line, "%d,%.4f,%.4f,%.4f\n", 1000 + 10 * i, 0.0123 + i * 1e-4,
+                  -0.0456, 0.9987 - i * 1e-4);
+    chunk += line;
+  }
+  parseAndQueueLines(state, chunk);
+}
+BENCHMARK(BM_SerialTxyzLinesParseAndQueue);
 
 void percentiles(benchmark::State& state, std::vector<double>& us) {
   if (us.empty()) return;

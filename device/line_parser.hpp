@@ -36,8 +36,9 @@ class LineSplitter {
 
   /// Appends received bytes.
   void feed(std::string_view bytes) { pending_.append(bytes); }
-  /// Takes the next complete line; false when none is complete yet. overlong: the line was cut.
-  bool next(std::string& line, bool& overlong);
+  /// Takes the next complete line, without its '\n'; false when none is complete yet.
+  /// overlong: the line was cut at kMaxLine. The view is valid until the next feed() or next().
+  bool next(std::string_view& line, bool& overlong);
   /// Drops a partial line (after a disconnect: its rest never comes).
   void clear() {
     pending_.clear();
@@ -47,6 +48,7 @@ class LineSplitter {
 
  private:
   std::string pending_;
+  std::string cut_;        // the start of an overlong line that had no '\n' yet
   std::size_t begin_ = 0;  // start of the first unread line in pending_
   std::size_t scan_ = 0;   // bytes after begin_ already searched for '\n'
   bool skipping_ = false;  // inside the rest of an overlong line

@@ -77,7 +77,7 @@ class SerialSource final : public ImuSource {
 
   void readerLoop(std::stop_token stop) override {
     char buffer[4096];
-    std::string line;
+    std::string_view line;
     while (!stop.stop_requested()) {
       if (!isOpen()) {
         reconnect(stop);

@@ -82,11 +82,11 @@ class ResultsPanel final : public Panel {
       ImGui::TableSetupColumn("y");
       ImGui::TableSetupColumn("z");
       ImGui::TableHeadersRow();
+      const char* row_names[4] = {"S x", "S y", "S z", "O mg"};
       for (int row = 0; row < 4; ++row) {
         ImGui::TableNextRow();
         ImGui::TableNextColumn();
-        ImGui::TextColored(kDim, "%s",
-                           row < 3 ? (const char*[]){"S x", "S y", "S z"}[row] : "O mg");
+        ImGui::TextColored(kDim, "%s", row_names[row]);
         for (int col = 0; col < 3; ++col) {
           ImGui::TableNextColumn();
           const double value = row < 3 ? c.S(row, col) : c.O[col] * 1e3;

@@ -57,7 +57,9 @@ void expectSameObservation(const Observation& a, const Observation& b) {
   EXPECT_EQ(a.t_start, b.t_start);
   EXPECT_EQ(a.t_end, b.t_end);
   EXPECT_EQ(std::isnan(a.temperature), std::isnan(b.temperature));
-  if (!std::isnan(a.temperature)) EXPECT_EQ(a.temperature, b.temperature);
+  if (!std::isnan(a.temperature)) {
+    EXPECT_EQ(a.temperature, b.temperature);
+  }
   EXPECT_EQ(a.target, b.target);
 }
 

@@ -116,6 +116,26 @@ TEST(LineParser, MotionCalRawTakesTheFirstThreeIntegers) {
   EXPECT_EQ(parseLine("1,2,3", LineFormat::Raw).kind, LineKind::Malformed);
 }
 
+TEST(LineParser, RawFieldsFollowTheSeparatorRules) {
+  // Accepted: commas with blanks around them, runs of blanks, semicolons, a leading '+',
+  // blanks before and after the payload, up to 12 fields.
+  for (const char* good : {"Raw:1,2,3", "Raw: 1 , 2 ,3 ", "Raw:1 2\t3", "Raw:1;2;3", "Raw:+1,2,+3",
+                           "  Raw:1,2,3\r", "Raw:1,2,3,4,5,6,7,8,9,10,11,12", "Raw:-0,0,-9"}) {
+    const LineOutcome o = parseLine(good, LineFormat::Auto);
+    EXPECT_EQ(o.kind, LineKind::Sample) << good;
+  }
+  EXPECT_EQ(parseLine("Raw: 1 , -2 ,3 ", LineFormat::Raw).sample.axes,
+            (std::array<double, 3>{1, -2, 3}));
+  // Refused: empty fields, trailing separators, too many fields, anything but an integer.
+  for (const char* bad :
+       {"Raw:", "Raw: ", "Raw:,1,2,3", "Raw:1,2,3,", "Raw:1,2,3, ", "Raw:1,,2,3", "Raw:1;;2;3",
+        "Raw:1,2,3,4,5,6,7,8,9,10,11,12,13", "Raw:1,2,3x", "Raw:1,2,0x3", "Raw:1,2,-", "Raw:1,2,+",
+        "Raw:1,2,3.0", "Raw:1,2,1e3", "Raw:1,2,99999999999999999999", "Raw:1,2,\xff", "Raw:1,2,3 ,",
+        "Raw:1 ,, 2, 3"}) {
+    EXPECT_EQ(parseLine(bad, LineFormat::Auto).kind, LineKind::Malformed) << bad;
+  }
+}
+
 TEST(LineParser, PlainXyzAndTxyzLines) {
   LineOutcome xyz = parseLine("0.01, -0.02, 0.998", LineFormat::Auto);
   ASSERT_EQ(xyz.kind, LineKind::Sample);
@@ -142,7 +162,7 @@ TEST(LineParser, PlainXyzAndTxyzLines) {
 
 TEST(LineSplitter, JoinsSplitLinesAndCutsOverlongOnes) {
   LineSplitter split;
-  std::string line;
+  std::string_view line;
   bool overlong = false;
   split.feed("Raw:1,2,");
   EXPECT_FALSE(split.next(line, overlong));
