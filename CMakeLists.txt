@@ -39,6 +39,8 @@ if(ICOCAL_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -58,6 +60,17 @@ if(ICOCAL_BUILD_GUI)
   endif()
 endif()
 add_subdirectory(app)
+
+# `cmake --install build [--prefix DIR]`: the programs, the device profiles they look for in
+# <prefix>/share/icocal/profiles, the udev rules (docs/devices.md says where to copy them), the
+# desktop entry and the icon.
+install(DIRECTORY assets/profiles/ DESTINATION ${CMAKE_INSTALL_DATADIR}/icocal/profiles
+        FILES_MATCHING PATTERN "*.json")
+install(FILES assets/udev/70-icocal.rules DESTINATION ${CMAKE_INSTALL_DATADIR}/icocal/udev)
+if(TARGET icocal-app)
+  install(FILES assets/icocal.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
+  install(FILES assets/icocal.svg DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
+endif()
 
 if(ICOCAL_BUILD_TESTS)
   enable_testing()

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
+#include "device/profile.hpp"
 #include "device/recorder.hpp"
 #include "device/source.hpp"
 
@@ -49,6 +50,12 @@ int runDevices(const DevicesArgs& args) {
     if (!e.note.empty()) std::printf("  (%s)", e.note.c_str());
     std::printf("\n");
   }
+  // Where the profiles that matched these devices came from, and any that could not be read.
+  const std::string dir = profileDirectory(options);
+  const ProfileSet profiles = loadProfiles(dir);
+  std::printf("\ndevice profiles: %s (%zu loaded)\n", dir.c_str(), profiles.profiles.size());
+  for (const Error& problem : profiles.problems)
+    std::fprintf(stderr, "icocal devices: %s\n", problem.message.c_str());
   return 0;
 }
 

@@ -20,5 +20,9 @@ target_link_libraries(icocal_device
   PUBLIC icocal_core Threads::Threads
   PRIVATE icocal_warnings nlohmann_json::nlohmann_json PkgConfig::HIDAPI_HIDRAW PkgConfig::LIBUSB
           PkgConfig::LIBSERIALPORT)
+# Profiles: an installed program finds them relative to itself; a build tree uses the sources'.
+file(RELATIVE_PATH installed_profiles ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/icocal/profiles)
 target_compile_definitions(icocal_device
-  PRIVATE ICOCAL_PROFILE_DIR="${PROJECT_SOURCE_DIR}/assets/profiles")
+  PRIVATE ICOCAL_PROFILE_DIR="${PROJECT_SOURCE_DIR}/assets/profiles"
+          ICOCAL_INSTALLED_PROFILE_DIR="${installed_profiles}")

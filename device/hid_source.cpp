@@ -215,8 +215,9 @@ class HidSource final : public ImuSource {
   }
 
   void reconnect(const std::stop_token& stop) {
-    for (int i = 0; i < 5 && !stop.stop_requested(); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const auto until = Clock::now() + options_.rescan_interval;
+    while (Clock::now() < until && !stop.stop_requested()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     if (stop.stop_requested()) return;
     // The same device: same serial when it has one.

@@ -467,7 +467,15 @@ ProfileSet loadProfiles(const std::string& dir) {
 std::string profileDirectory(const SourceOptions& options) {
   if (!options.profile_dir.empty()) return options.profile_dir;
   if (const char* env = std::getenv("ICOCAL_PROFILE_DIR"); env && *env) return env;
-  return ICOCAL_PROFILE_DIR;
+  // An installed program: <prefix>/bin/icocal reads <prefix>/share/icocal/profiles.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed =
+        (exe.parent_path() / ICOCAL_INSTALLED_PROFILE_DIR).lexically_normal();
+    if (std::filesystem::is_directory(installed, ec)) return installed.string();
+  }
+  return ICOCAL_PROFILE_DIR;  // a build tree: the profiles in the sources
 }
 
 Result<DeviceProfile> resolveProfile(const SourceOptions& options, Transport transport,

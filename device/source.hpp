@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -80,6 +81,9 @@ struct SourceOptions {
   double sim_dropout_probability = 0.0;  ///< sim: chance a sample is lost
   std::string profile_dir;  ///< where device profiles are; empty: ICOCAL_PROFILE_DIR or built-in
   std::string profile;      ///< force this profile (name or file) instead of matching VID/PID
+  /// hid, usb, serial: how often an unplugged device is looked for (a USB device is also
+  /// reopened as soon as libusb reports its arrival, where libusb has hot-plug events).
+  std::chrono::milliseconds rescan_interval{250};
 };
 
 /// Controls of the simulated sensor, for the GUI to drag the virtual device.

@@ -3,7 +3,7 @@
 // Start/stop are vendor control transfers (or bulk OUT) from the profile. A transfer ending
 // with LIBUSB_TRANSFER_NO_DEVICE (URB status -ENODEV) is an unplug: Disconnected, then the
 // same device (VID, PID, serial) is reopened when it is back (hot-plug callbacks where libusb
-// has them, else a scan every half second).
+// has them, and a scan every SourceOptions::rescan_interval).
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -297,8 +297,8 @@ class UsbSource final : public ImuSource {
   }
 
   void reconnect(const std::stop_token& stop) {
-    // Let hot-plug callbacks run while waiting; scan at least every 500 ms.
-    const auto until = Clock::now() + std::chrono::milliseconds(500);
+    // Let hot-plug callbacks run while waiting: an arrival ends the wait at once.
+    const auto until = Clock::now() + options_.rescan_interval;
     while (!arrived_ && Clock::now() < until && !stop.stop_requested()) {
       timeval tv{0, 50000};
       libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);

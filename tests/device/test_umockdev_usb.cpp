@@ -25,6 +25,7 @@ using namespace std::chrono_literals;
 
 const std::string kData = ICOCAL_TEST_DATA;
 constexpr const char* kNode = "/dev/bus/usb/001/005";
+constexpr const char* kSysfs = "/sys/devices/pci0000:00/0000:00:14.0/usb1/1-4";
 
 // The emulated reference μ-IMU, USB bulk variant.
 class EmulatedImu {
@@ -292,6 +293,51 @@ TEST(UmockdevUsb, StreamsBulkReportsSurvivesAnUnplugAndReconnects) {
   EXPECT_EQ(dev.counters().reconnects, 1u);
   dev.stop();
   EXPECT_EQ(imu.stops(), 1);
+  source->reset();
+  g_object_unref(handler);
+}
+
+TEST(UmockdevUsb, AHotPlugArrivalReopensTheDeviceWithoutARescan) {
+  testing::Testbed tb;
+  if (!testing::inMockEnvironment()) return;
+  ASSERT_TRUE(tb.addFromFile(kData + "/mu-imu-usb.umockdev"));
+  EmulatedImu imu;
+  UMockdevIoctlBase* handler =
+      static_cast<UMockdevIoctlBase*>(g_object_new(UMOCKDEV_TYPE_IOCTL_BASE, nullptr));
+  g_signal_connect(handler, "handle-ioctl", G_CALLBACK(&EmulatedImu::onIoctl), &imu);
+  ASSERT_TRUE(tb.attachIoctl(kNode, handler));
+  imu.push({report(0, 0, 3)});
+  imu.push({{}, true});  // unplug
+
+  // No rescan within the test: only libusb's hot-plug event can bring the device back.
+  SourceOptions options;
+  options.rescan_interval = std::chrono::minutes(10);
+  auto source = openSource("usb:1209:a346", options);
+  ASSERT_TRUE(source.ok()) << source.error().message;
+  ImuSource& dev = **source;
+  ASSERT_TRUE(dev.start().ok());
+  ASSERT_EQ(readAtLeast(dev, 3).size(), 3u);
+  ASSERT_TRUE(waitFor(dev, ConnectionStatus::Disconnected, 3s)) << statusName(dev.status());
+
+  // The device leaves (udev says so, its node goes), and comes back.
+  tb.uevent(kSysfs, "remove");
+  ASSERT_TRUE(tb.detachIoctl(kNode));
+  tb.remove(kSysfs);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(dev.status(), ConnectionStatus::Disconnected);
+  imu.replug();
+  imu.push({report(3, 3, 4)});
+  ASSERT_TRUE(tb.addFromFile(kData + "/mu-imu-usb.umockdev"));
+  ASSERT_TRUE(tb.attachIoctl(kNode, handler));
+  tb.uevent(kSysfs, "add");
+
+  ASSERT_TRUE(waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
+  const auto samples = readAtLeast(dev, 4);
+  ASSERT_EQ(samples.size(), 4u);
+  EXPECT_EQ(samples[0].axes[0], 3.0);
+  EXPECT_EQ(imu.starts(), 2);
+  EXPECT_EQ(dev.counters().reconnects, 1u);
+  dev.stop();
   source->reset();
   g_object_unref(handler);
 }

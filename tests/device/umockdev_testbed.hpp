@@ -81,6 +81,16 @@ class Testbed {
     report(error);
     return ok;
   }
+  bool detachIoctl(const std::string& dev) {
+    GError* error = nullptr;
+    const bool ok = umockdev_testbed_detach_ioctl(tb_, dev.c_str(), &error);
+    report(error);
+    return ok;
+  }
+  /// Sends a uevent (ACTION "add", "remove", ...) to the udev monitors of the process.
+  void uevent(const std::string& syspath, const char* action) {
+    umockdev_testbed_uevent(tb_, syspath.c_str(), action);
+  }
   void remove(const std::string& syspath) { umockdev_testbed_remove_device(tb_, syspath.c_str()); }
   UMockdevTestbed* get() { return tb_; }
 

@@ -20,4 +20,10 @@ target_compile_definitions(icocal_ui_tests PRIVATE
   ICOCAL_XVFB_RUN="${ICOCAL_XVFB_RUN}"
   ICOCAL_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
 add_dependencies(icocal_ui_tests icocal-app)
+if(ICOCAL_SANITIZE)
+  # Keeps Mesa's software driver mapped until LeakSanitizer's check at exit (see runApp).
+  find_file(ICOCAL_GL_DRIVER swrast_dri.so
+            PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/dri /usr/lib/dri REQUIRED NO_DEFAULT_PATH)
+  target_compile_definitions(icocal_ui_tests PRIVATE ICOCAL_GL_DRIVER_PRELOAD="${ICOCAL_GL_DRIVER}")
+endif()
 gtest_discover_tests(icocal_ui_tests PROPERTIES LABELS ui TIMEOUT 240 DISCOVERY_TIMEOUT 60)

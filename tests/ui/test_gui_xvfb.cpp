@@ -27,9 +27,17 @@ struct RunResult {
   std::string output;  ///< stdout and stderr
 };
 
+// In the sanitizer build, Mesa's driver is preloaded so that it stays mapped until the leak
+// check at exit: when GLFW unloads it, the blocks its globals pointed to look leaked.
+#ifdef ICOCAL_GL_DRIVER_PRELOAD
+constexpr const char* kAppPrefix = "env LD_PRELOAD=" ICOCAL_GL_DRIVER_PRELOAD " ";
+#else
+constexpr const char* kAppPrefix = "";
+#endif
+
 RunResult runApp(const std::string& arguments) {
   const std::string command = std::string(ICOCAL_XVFB_RUN) + " -a -s \"-screen 0 1280x800x24\" " +
-                              ICOCAL_APP_PATH + " " + arguments + " 2>&1";
+                              kAppPrefix + ICOCAL_APP_PATH + " " + arguments + " 2>&1";
   RunResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
