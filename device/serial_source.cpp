@@ -113,6 +113,16 @@ class SerialSource final : public ImuSource {
         LineOutcome o = parseLine(line, format_, time_scale_);
         if (o.kind == LineKind::Malformed) {
           countMalformed();
+          if (format_ == LineFormat::Raw && !warned_plain_lines_ &&
+              parseLine(line, LineFormat::Auto).kind == LineKind::Sample) {
+            // Plain numbers say nothing of their units: reading them as 1/8192 g would make
+            // every motion look still. Refuse them, and say how to read them.
+            warned_plain_lines_ = true;
+            setStatus(status(), "the device sends plain x,y,z lines, but profile '" +
+                                    info_.profile +
+                                    "' reads only MotionCal Raw: lines: give a profile with "
+                                    "the lines' units (--profile FILE, docs/device-protocol.md)");
+          }
         } else if (o.kind == LineKind::Sample) {
           if (!o.has_time) o.sample.t = t_host;
           const double range = info_.input.range_g;
@@ -284,6 +294,7 @@ class SerialSource final : public ImuSource {
   void hangUp(const std::string& why) {
     closePort();
     splitter_.clear();  // the rest of a partial line never comes
+    warned_plain_lines_ = false;
     setStatus(ConnectionStatus::Disconnected,
               "serial port '" + port_name_ + "': " + why + "; waiting for it to come back");
   }
@@ -311,6 +322,7 @@ class SerialSource final : public ImuSource {
   LineFormat format_ = LineFormat::Auto;
   double time_scale_ = 1.0;
   LineSplitter splitter_;
+  bool warned_plain_lines_ = false;  // reader thread only
   Clock::time_point started_ = Clock::now();
 };
 

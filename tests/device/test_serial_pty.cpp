@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -133,11 +135,38 @@ TEST(SerialPty, MotionCalLinesWithGarbageSplitLinesAndAHangUp) {
   EXPECT_EQ(serial.counters().samples, 4u);
 }
 
-TEST(SerialPty, PlainTimedLinesUseTheDeviceClock) {
+TEST(SerialPty, PlainLinesNeedAProfileThatGivesTheirUnits) {
   Pty pty;
   SourceOptions options;
-  options.profile = "motioncal-raw-serial";
+  options.profile = "motioncal-raw-serial";  // the catch-all: Raw: lines at 8192 per g
   auto source = openSource("serial:" + pty.slaveName(), options);
+  ASSERT_TRUE(source.ok()) << source.error().message;
+  ASSERT_TRUE((*source)->start().ok());
+  pty.releaseSlave();
+  pty.write("0.01,-0.02,0.998\n0.011,-0.021,0.997\nRaw:1,2,8192,0,0,0,0,0,0\n");
+  const auto samples = readAtLeast(**source, 1);
+  ASSERT_EQ(samples.size(), 1u);  // only the Raw: line
+  EXPECT_EQ(samples[0].axes[2], 8192.0);
+  EXPECT_EQ((*source)->counters().malformed, 2u);
+  EXPECT_EQ((*source)->status(), ConnectionStatus::Streaming);
+  const std::string message = (*source)->statusMessage();
+  EXPECT_NE(message.find("plain x,y,z lines"), std::string::npos) << message;
+  EXPECT_NE(message.find("--profile"), std::string::npos) << message;
+  (*source)->stop();
+}
+
+TEST(SerialPty, PlainTimedLinesUseTheDeviceClock) {
+  Pty pty;
+  // A profile for a device printing t,x,y,z[,temp] in g.
+  const std::string profile =
+      (std::filesystem::temp_directory_path() / ("plain-g-" + std::to_string(::getpid()) + ".json"))
+          .string();
+  std::ofstream(profile) << R"({"name": "plain-g", "transport": "serial", "line_format": "auto",
+      "units": "g", "sensitivity_per_g": 1, "zero": [0, 0, 0], "range_g": 16, "rate_hz": 100})";
+  SourceOptions options;
+  options.profile = profile;
+  auto source = openSource("serial:" + pty.slaveName(), options);
+  std::filesystem::remove(profile);
   ASSERT_TRUE(source.ok()) << source.error().message;
   ASSERT_TRUE((*source)->start().ok());
   pty.releaseSlave();
