@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
                "the simulator tours the 12 targets, fast-forwarded; the app captures them");
   cli.add_option("--bench-frames", o.bench_frames, "run N frames, print frame-time statistics")
       ->check(CLI::NonNegativeNumber);
+  cli.add_option("--profile", o.profile,
+                 "device profile (name or .json file) for the devices opened, instead of the one "
+                 "matching their USB ids");
   cli.add_option("--shader-dir", o.shader_dir, "read the GLSL shaders from this directory");
   cli.add_option("--config-dir", o.config_dir, "settings directory (default: XDG config dir)");
   cli.add_flag("--ephemeral", o.ephemeral, "neither read nor write settings");

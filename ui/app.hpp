@@ -9,6 +9,7 @@ namespace icocal::ui {
 /// How the app is run (from icocal-app's command line).
 struct AppOptions {
   std::string source = "";      ///< source spec to open at start; empty: the last used / sim
+  std::string profile;          ///< device profile (name or file) for the devices opened
   std::string screenshot_path;  ///< non-empty: render, write this PNG, exit
   int width = 1280;             ///< window size (px) for --screenshot/--bench-frames
   int height = 800;

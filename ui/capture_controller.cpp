@@ -220,6 +220,7 @@ Status CaptureController::connect(const std::string& spec, AppState& state) {
   SourceOptions o;
   o.sim_tour = true;
   o.sim_tour_options.endless = true;
+  o.profile = options_.profile;
   auto opened = openSource(spec, o);
   if (!opened) return Error{"cannot open " + spec + ": " + opened.error().message};
   source_ = std::move(*opened);
