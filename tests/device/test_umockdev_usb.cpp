@@ -228,15 +228,36 @@ bool waitFor(const ImuSource& source, ConnectionStatus status, std::chrono::mill
   return source.status() == status;
 }
 
-TEST(UmockdevUsb, StreamsBulkReportsSurvivesAnUnplugAndReconnects) {
-  testing::Testbed tb;
-  if (!testing::inMockEnvironment()) return;
-  ASSERT_TRUE(tb.addFromFile(kData + "/mu-imu-usb.umockdev"));
-  EmulatedImu imu;
-  UMockdevIoctlBase* handler =
-      static_cast<UMockdevIoctlBase*>(g_object_new(UMOCKDEV_TYPE_IOCTL_BASE, nullptr));
-  g_signal_connect(handler, "handle-ioctl", G_CALLBACK(&EmulatedImu::onIoctl), &imu);
-  ASSERT_TRUE(tb.attachIoctl(kNode, handler));
+// The testbed with the emulated device plugged in (run under umockdev-wrapper, as ctest does).
+class UmockdevUsb : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(testing::inMockEnvironment());
+    handler_ = static_cast<UMockdevIoctlBase*>(g_object_new(UMOCKDEV_TYPE_IOCTL_BASE, nullptr));
+    g_signal_connect(handler_, "handle-ioctl", G_CALLBACK(&EmulatedImu::onIoctl), &imu_);
+    plugIn();
+  }
+  void TearDown() override {
+    if (handler_) g_object_unref(handler_);
+  }
+  void plugIn() {
+    ASSERT_TRUE(tb_.addFromFile(kData + "/mu-imu-usb.umockdev"));
+    ASSERT_TRUE(tb_.attachIoctl(kNode, handler_));
+  }
+  /// The device leaves: udev says so, and its node goes.
+  void unplug() {
+    tb_.uevent(kSysfs, "remove");
+    ASSERT_TRUE(tb_.detachIoctl(kNode));
+    tb_.remove(kSysfs);
+  }
+
+  testing::Testbed tb_;
+  EmulatedImu imu_;
+  UMockdevIoctlBase* handler_ = nullptr;
+};
+
+TEST_F(UmockdevUsb, StreamsBulkReportsSurvivesAnUnplugAndReconnects) {
+  EmulatedImu& imu = imu_;
 
   // Enumeration lists it with its profile.
   bool listed = false;
@@ -294,18 +315,10 @@ TEST(UmockdevUsb, StreamsBulkReportsSurvivesAnUnplugAndReconnects) {
   dev.stop();
   EXPECT_EQ(imu.stops(), 1);
   source->reset();
-  g_object_unref(handler);
 }
 
-TEST(UmockdevUsb, AHotPlugArrivalReopensTheDeviceWithoutARescan) {
-  testing::Testbed tb;
-  if (!testing::inMockEnvironment()) return;
-  ASSERT_TRUE(tb.addFromFile(kData + "/mu-imu-usb.umockdev"));
-  EmulatedImu imu;
-  UMockdevIoctlBase* handler =
-      static_cast<UMockdevIoctlBase*>(g_object_new(UMOCKDEV_TYPE_IOCTL_BASE, nullptr));
-  g_signal_connect(handler, "handle-ioctl", G_CALLBACK(&EmulatedImu::onIoctl), &imu);
-  ASSERT_TRUE(tb.attachIoctl(kNode, handler));
+TEST_F(UmockdevUsb, AHotPlugArrivalReopensTheDeviceWithoutARescan) {
+  EmulatedImu& imu = imu_;
   imu.push({report(0, 0, 3)});
   imu.push({{}, true});  // unplug
 
@@ -319,17 +332,14 @@ TEST(UmockdevUsb, AHotPlugArrivalReopensTheDeviceWithoutARescan) {
   ASSERT_EQ(readAtLeast(dev, 3).size(), 3u);
   ASSERT_TRUE(waitFor(dev, ConnectionStatus::Disconnected, 3s)) << statusName(dev.status());
 
-  // The device leaves (udev says so, its node goes), and comes back.
-  tb.uevent(kSysfs, "remove");
-  ASSERT_TRUE(tb.detachIoctl(kNode));
-  tb.remove(kSysfs);
+  // The device leaves, and comes back.
+  unplug();
   std::this_thread::sleep_for(200ms);
   EXPECT_EQ(dev.status(), ConnectionStatus::Disconnected);
   imu.replug();
   imu.push({report(3, 3, 4)});
-  ASSERT_TRUE(tb.addFromFile(kData + "/mu-imu-usb.umockdev"));
-  ASSERT_TRUE(tb.attachIoctl(kNode, handler));
-  tb.uevent(kSysfs, "add");
+  plugIn();
+  tb_.uevent(kSysfs, "add");
 
   ASSERT_TRUE(waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
   const auto samples = readAtLeast(dev, 4);
@@ -339,7 +349,6 @@ TEST(UmockdevUsb, AHotPlugArrivalReopensTheDeviceWithoutARescan) {
   EXPECT_EQ(dev.counters().reconnects, 1u);
   dev.stop();
   source->reset();
-  g_object_unref(handler);
 }
 
 }  // namespace
