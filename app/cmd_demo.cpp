@@ -93,9 +93,12 @@ int runDemo(const DemoArgs& args) {
     std::printf("  t = %6.2f s  pose %2zu: target %2d, %zu samples, %4.1f° from it", s.t,
                 snap.poses.size(), pose.observation.target + 1, pose.observation.samples,
                 pose.target_angle_deg);
-    if (snap.fit) {
+    if (snap.fit && snap.fit->dof > 0) {
       std::printf("; D-eff %.1f %%, residual RMS %.2f mg", 100 * snap.fit->design.d_efficiency,
                   snap.residual_rms_mg);
+    } else if (snap.fit) {
+      std::printf("; D-eff %.1f %%, fits exactly (no residual before a 10th pose)",
+                  100 * snap.fit->design.d_efficiency);
     } else {
       std::printf("; rank %d, %zu more target%s needed for a fit", snap.rank,
                   snap.targets_needed.size(), snap.targets_needed.size() == 1 ? "" : "s");

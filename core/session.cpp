@@ -455,7 +455,12 @@ FitJudgement judgeFit(const FitResult& f, double residual_rms_mg, const VerdictT
                        format("%.0f %%.", th.min_d_efficiency * 100.0));
   }
   const std::string rms = format("%.2f mg", residual_rms_mg);
-  if (!(residual_rms_mg <= th.max_residual_rms_mg)) {
+  if (f.dof <= 0) {
+    // As many poses as parameters: the fit passes through every pose, whatever their errors.
+    j.fails.push_back("No residual to check the fit against: " + std::to_string(kParameterCount) +
+                      " poses for " + std::to_string(kParameterCount) +
+                      " parameters fit exactly; capture at least one more pose.");
+  } else if (!(residual_rms_mg <= th.max_residual_rms_mg)) {
     j.fails.push_back("Residual RMS " + rms + " is over " +
                       format("%.1f mg", th.max_residual_rms_mg) +
                       ": some poses were not still or not static; retake the outliers.");

@@ -66,7 +66,10 @@ class ResultsPanel final : public Panel {
     helpMarker(
         "Mean |(|a| \xe2\x88\x92 1 g)| over the poses, before (nominal datasheet units) and "
         "after calibration.");
-    std::snprintf(text, sizeof text, "%.2f mg", s.residual_rms_mg);
+    if (f.dof > 0)
+      std::snprintf(text, sizeof text, "%.2f mg", s.residual_rms_mg);
+    else
+      std::snprintf(text, sizeof text, "none yet (%d poses fit exactly)", kParameterCount);
     labelValue("Residual RMS", text, value_x);
 
     heading("Parameters (hover for \xc2\xb1 standard error)");

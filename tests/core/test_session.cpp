@@ -100,6 +100,27 @@ TEST(Session, BeforeRankNineOnlyCoverageAndTheTargetsStillNeeded) {
   EXPECT_FALSE(snap.live_calibrated);
 }
 
+TEST(Session, NinePosesFitExactlyAndAreNotJudgedGoodEnough) {
+  // Nine poses for nine parameters: the fit goes through every pose, so its residual checks
+  // nothing, and the verdict asks for another pose. Whichever nine, even rank-9 ones.
+  const auto sensor = SimulatedSensor::adxl345(3);
+  TourOptions options;
+  options.order = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+  SimulatedTour tour(sensor, options);
+  Session session(identityOf(sensor));
+  ASSERT_EQ(play(session, tour), 9);
+  const SessionSnapshot& snap = session.snapshot();
+  ASSERT_TRUE(snap.fit.has_value());
+  EXPECT_EQ(snap.fit->dof, 0);
+  EXPECT_LT(snap.residual_rms_mg, 1e-3);
+  EXPECT_FALSE(snap.verdict.good_enough);
+  bool asks_for_a_pose = false;
+  for (const std::string& r : snap.verdict.reasons)
+    asks_for_a_pose =
+        asks_for_a_pose || r.find("capture at least one more pose") != std::string::npos;
+  EXPECT_TRUE(asks_for_a_pose);
+}
+
 TEST(Session, ATargetIsCapturedOnceUntilRetakenAndUndoAndClearWork) {
   const auto sensor = SimulatedSensor::adxl345(8);
   TourOptions options;
