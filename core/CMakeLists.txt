@@ -12,6 +12,7 @@ add_library(icocal_core STATIC
   stillness.cpp
   session.cpp
   journal.cpp
+  durable.cpp
   fit_json.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})

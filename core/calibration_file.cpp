@@ -15,6 +15,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/durable.hpp"
+
 namespace icocal {
 namespace {
 
@@ -513,6 +515,7 @@ Status writeTextFileAtomically(const std::string& path, std::string_view text) {
     ::unlink(tmp.c_str());
     return Error{"cannot rename " + tmp + " to " + path + ": " + why};
   }
+  syncParentDirectory(path);
   return Ok{};
 }
 

@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "core/durable.hpp"
+
 namespace icocal {
 namespace {
 
@@ -283,7 +285,9 @@ Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& cal, Rec
                 std::strerror(errno));
   if (progress) progress(input, out.written());
   if (!to_stdout) {
-    if (::close(fd) != 0) {
+    // On disk before it takes the output's name: a crash then leaves the old file or the whole
+    // new one, never a truncated one under the new name.
+    if (::fdatasync(fd) != 0 || ::close(fd) != 0) {
       const std::string why = std::strerror(errno);
       ::unlink(tmp.c_str());
       return Error{"cannot write " + tmp + ": " + why};
@@ -293,6 +297,7 @@ Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& cal, Rec
       ::unlink(tmp.c_str());
       return Error{"cannot rename " + tmp + " to " + output_path + ": " + why};
     }
+    syncParentDirectory(output_path);
   }
   summary.malformed = input.malformedCount();
   summary.malformed_rows = input.malformedRows();

@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/durable.hpp"
+
 namespace icocal {
 
 using nlohmann::json;
@@ -288,15 +290,7 @@ Result<std::unique_ptr<Journal>> Journal::create(const std::string& path,
               {"settings", toJson(options)}};
   auto st = journal->writeLine(header.dump() + "\n");
   if (!st) return st.error();
-  // Make the new directory entry durable too.
-  std::string dir =
-      path.substr(0, path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/'));
-  if (dir.empty()) dir = path.find('/') == 0 ? "/" : ".";
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  syncParentDirectory(path);  // the new directory entry, durable too
   return journal;
 }
 
