@@ -297,15 +297,21 @@ class UsbSource final : public ImuSource {
   }
 
   void reconnect(const std::stop_token& stop) {
-    // Let hot-plug callbacks run while waiting: an arrival ends the wait at once.
-    const auto until = Clock::now() + options_.rescan_interval;
+    // Let hot-plug callbacks run while waiting: an arrival ends the wait at once. A device
+    // that has just arrived may not answer yet (still initialising, or udev not done with
+    // its permissions): it is tried again every 100 ms for two seconds, then at the rescan
+    // interval.
+    const auto now = Clock::now();
+    const auto until = now + (now < retry_arrival_until_ ? std::chrono::milliseconds(100)
+                                                         : options_.rescan_interval);
     while (!arrived_ && Clock::now() < until && !stop.stop_requested()) {
       timeval tv{0, 50000};
       libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);
     }
-    arrived_ = false;
+    if (arrived_.exchange(false)) retry_arrival_until_ = Clock::now() + std::chrono::seconds(2);
     if (stop.stop_requested()) return;
     if (!openDevice()) return;
+    retry_arrival_until_ = {};
     if (!sendCommands(profile_.start, "start")) {
       closeDevice();
       return;
@@ -328,6 +334,7 @@ class UsbSource final : public ImuSource {
   bool stopping_ = false;       // reader thread only
   int consecutive_errors_ = 0;  // reader thread only
   std::atomic<bool> arrived_{false};
+  Clock::time_point retry_arrival_until_{};  // reader thread only
   bool hotplug_ = false;
   libusb_hotplug_callback_handle hotplug_handle_{};
   Clock::time_point started_ = Clock::now();

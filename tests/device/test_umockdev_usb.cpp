@@ -9,8 +9,12 @@
 
 #include <chrono>
 #include <cstddef>
+#include <cstdio>
 #include <deque>
+#include <fstream>
+#include <iterator>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -235,25 +239,42 @@ class UmockdevUsb : public ::testing::Test {
     ASSERT_TRUE(testing::inMockEnvironment());
     handler_ = static_cast<UMockdevIoctlBase*>(g_object_new(UMOCKDEV_TYPE_IOCTL_BASE, nullptr));
     g_signal_connect(handler_, "handle-ioctl", G_CALLBACK(&EmulatedImu::onIoctl), &imu_);
-    plugIn();
+    plugIn(5);
   }
   void TearDown() override {
     if (handler_) g_object_unref(handler_);
   }
-  void plugIn() {
-    ASSERT_TRUE(tb_.addFromFile(kData + "/mu-imu-usb.umockdev"));
-    ASSERT_TRUE(tb_.attachIoctl(kNode, handler_));
+  /// Plugs the device into port 1-4 with this device address (a replugged device gets a new
+  /// one, as on a real bus).
+  void plugIn(int address) {
+    std::ifstream in(kData + "/mu-imu-usb.umockdev");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    char number[4], node[32];
+    std::snprintf(number, sizeof number, "%03d", address);
+    std::snprintf(node, sizeof node, "/dev/bus/usb/001/%03d", address);
+    replaceAll(text, "001/005", std::string("001/") + number);
+    replaceAll(text, "DEVNUM=005", std::string("DEVNUM=") + number);
+    replaceAll(text, "devnum=5", "devnum=" + std::to_string(address));
+    replaceAll(text, "dev=189:4", "dev=189:" + std::to_string(address - 1));
+    ASSERT_TRUE(tb_.addFromString(text));
+    ASSERT_TRUE(tb_.attachIoctl(node, handler_));
+    node_ = node;
   }
   /// The device leaves: udev says so, and its node goes.
   void unplug() {
     tb_.uevent(kSysfs, "remove");
-    ASSERT_TRUE(tb_.detachIoctl(kNode));
+    ASSERT_TRUE(tb_.detachIoctl(node_));
     tb_.remove(kSysfs);
+  }
+  static void replaceAll(std::string& text, const std::string& from, const std::string& to) {
+    for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + 1))
+      text.replace(at, from.size(), to);
   }
 
   testing::Testbed tb_;
   EmulatedImu imu_;
   UMockdevIoctlBase* handler_ = nullptr;
+  std::string node_;
 };
 
 TEST_F(UmockdevUsb, StreamsBulkReportsSurvivesAnUnplugAndReconnects) {
@@ -332,13 +353,14 @@ TEST_F(UmockdevUsb, AHotPlugArrivalReopensTheDeviceWithoutARescan) {
   ASSERT_EQ(readAtLeast(dev, 3).size(), 3u);
   ASSERT_TRUE(waitFor(dev, ConnectionStatus::Disconnected, 3s)) << statusName(dev.status());
 
-  // The device leaves, and comes back.
+  // The device leaves, and comes back with a new address (so libusb reports an arrival even
+  // when its monitor has not handled the removal yet).
   unplug();
   std::this_thread::sleep_for(200ms);
   EXPECT_EQ(dev.status(), ConnectionStatus::Disconnected);
   imu.replug();
   imu.push({report(3, 3, 4)});
-  plugIn();
+  plugIn(6);
   tb_.uevent(kSysfs, "add");
 
   ASSERT_TRUE(waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
