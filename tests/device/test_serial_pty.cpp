@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "device/source.hpp"
+#include "source_wait.hpp"
 
 namespace icocal {
 namespace {
@@ -65,27 +66,6 @@ class Pty {
   std::string slave_name_;
 };
 
-std::vector<Sample> readAtLeast(ImuSource& source, std::size_t count,
-                                std::chrono::milliseconds timeout = 5s) {
-  std::vector<Sample> all, buffer(256);
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (all.size() < count && std::chrono::steady_clock::now() < deadline) {
-    const std::size_t n = source.read(buffer);
-    all.insert(all.end(), buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(n));
-    if (n == 0) std::this_thread::sleep_for(2ms);
-  }
-  return all;
-}
-
-bool waitForStatus(const ImuSource& source, ConnectionStatus status,
-                   std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (source.status() != status && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(5ms);
-  }
-  return source.status() == status;
-}
-
 TEST(SerialPty, MotionCalLinesWithGarbageSplitLinesAndAHangUp) {
   Pty pty;
   SourceOptions options;
@@ -111,7 +91,7 @@ TEST(SerialPty, MotionCalLinesWithGarbageSplitLinesAndAHangUp) {
   pty.write(",50,-8192,0,0,0,0,0,0\n");
   pty.write("Raw:40000,0,0,0,0,0,0,0,0\n");  // beyond ±4 g at 8192/g: saturated
 
-  const auto samples = readAtLeast(serial, 4);
+  const auto samples = testing::readAtLeast(serial, 4);
   ASSERT_EQ(samples.size(), 4u);
   EXPECT_EQ(samples[0].axes, (std::array<double, 3>{10, -20, 8192}));
   EXPECT_EQ(samples[1].axes, (std::array<double, 3>{30, -40, 8100}));
@@ -126,7 +106,7 @@ TEST(SerialPty, MotionCalLinesWithGarbageSplitLinesAndAHangUp) {
   pty.write("Raw:99,9");
   std::this_thread::sleep_for(20ms);
   pty.hangUp();
-  ASSERT_TRUE(waitForStatus(serial, ConnectionStatus::Disconnected, 3s))
+  ASSERT_TRUE(testing::waitFor(serial, ConnectionStatus::Disconnected, 3s))
       << statusName(serial.status());
   EXPECT_NE(serial.statusMessage().find("waiting for it to come back"), std::string::npos);
   std::vector<Sample> after(8);
@@ -144,7 +124,7 @@ TEST(SerialPty, PlainLinesNeedAProfileThatGivesTheirUnits) {
   ASSERT_TRUE((*source)->start().ok());
   pty.releaseSlave();
   pty.write("0.01,-0.02,0.998\n0.011,-0.021,0.997\nRaw:1,2,8192,0,0,0,0,0,0\n");
-  const auto samples = readAtLeast(**source, 1);
+  const auto samples = testing::readAtLeast(**source, 1);
   ASSERT_EQ(samples.size(), 1u);  // only the Raw: line
   EXPECT_EQ(samples[0].axes[2], 8192.0);
   EXPECT_EQ((*source)->counters().malformed, 2u);
@@ -173,7 +153,7 @@ TEST(SerialPty, PlainTimedLinesUseTheDeviceClock) {
   pty.write("t,x,y,z\n");
   pty.write("0.010,1,2,3\n0.020 4 5 6\n0.030,7,8,oops\n");
   pty.write("0.040,7,8,9,25.5\n");
-  const auto samples = readAtLeast(**source, 3);
+  const auto samples = testing::readAtLeast(**source, 3);
   ASSERT_EQ(samples.size(), 3u);
   EXPECT_DOUBLE_EQ(samples[0].t, 0.010);
   EXPECT_DOUBLE_EQ(samples[1].t, 0.020);

@@ -10,6 +10,7 @@
 
 #include "device/reference_protocol.hpp"
 #include "device/source.hpp"
+#include "source_wait.hpp"
 #include "umockdev_testbed.hpp"
 
 namespace icocal {
@@ -61,26 +62,6 @@ void plugIn(Testbed& tb, const Script& script, const std::string& name, int hidr
   ASSERT_TRUE(tb.loadScript(node, path));
 }
 
-std::vector<Sample> readAtLeast(ImuSource& source, std::size_t count,
-                                std::chrono::milliseconds timeout = 5s) {
-  std::vector<Sample> all, buffer(64);
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (all.size() < count && std::chrono::steady_clock::now() < deadline) {
-    const std::size_t n = source.read(buffer);
-    all.insert(all.end(), buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(n));
-    if (n == 0) std::this_thread::sleep_for(2ms);
-  }
-  return all;
-}
-
-bool waitFor(const ImuSource& source, ConnectionStatus status, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (source.status() != status && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(5ms);
-  }
-  return source.status() == status;
-}
-
 TEST(UmockdevHid, EnumeratesStreamsCountsLossesAndReconnects) {
   Testbed tb;
   if (!testing::inMockEnvironment()) return;
@@ -115,7 +96,7 @@ TEST(UmockdevHid, EnumeratesStreamsCountsLossesAndReconnects) {
   EXPECT_EQ(dev.info().input.sensitivity, 256.0);
   ASSERT_TRUE(dev.start().ok());
 
-  auto samples = readAtLeast(dev, 8);
+  auto samples = testing::readAtLeast(dev, 8);
   ASSERT_EQ(samples.size(), 8u);
   for (int k = 0; k < 6; ++k) {
     EXPECT_EQ(samples[k].axes, (std::array<double, 3>{double(k), double(-k), 256.0 + k})) << k;
@@ -132,7 +113,8 @@ TEST(UmockdevHid, EnumeratesStreamsCountsLossesAndReconnects) {
 
   // Unplug in mid-stream: disconnected, the session keeps what it has.
   tb.remove(kHidraw);
-  ASSERT_TRUE(waitFor(dev, ConnectionStatus::Disconnected, 3s)) << statusName(dev.status());
+  ASSERT_TRUE(testing::waitFor(dev, ConnectionStatus::Disconnected, 3s))
+      << statusName(dev.status());
   EXPECT_NE(dev.statusMessage().find("unplugged"), std::string::npos);
 
   // It comes back: the same device is reopened, started again, and streams.
@@ -142,8 +124,8 @@ TEST(UmockdevHid, EnumeratesStreamsCountsLossesAndReconnects) {
   second.read(10, reference::encodeReport(102, frames(102, 2), 2200));
   second.write(kStop);
   plugIn(tb, second, "second.script", 1);
-  ASSERT_TRUE(waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
-  samples = readAtLeast(dev, 4);
+  ASSERT_TRUE(testing::waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
+  samples = testing::readAtLeast(dev, 4);
   ASSERT_EQ(samples.size(), 4u);
   EXPECT_EQ(samples[0].axes[0], 100.0);
   EXPECT_EQ(samples[3].axes[0], 103.0);

@@ -20,6 +20,7 @@
 
 #include "device/reference_protocol.hpp"
 #include "device/source.hpp"
+#include "source_wait.hpp"
 #include "umockdev_testbed.hpp"
 
 namespace icocal {
@@ -212,26 +213,6 @@ std::vector<std::uint8_t> report(std::uint16_t seq, int first, int n) {
   return {r.begin(), r.end()};
 }
 
-std::vector<Sample> readAtLeast(ImuSource& source, std::size_t count,
-                                std::chrono::milliseconds timeout = 5s) {
-  std::vector<Sample> all, buffer(64);
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (all.size() < count && std::chrono::steady_clock::now() < deadline) {
-    const std::size_t n = source.read(buffer);
-    all.insert(all.end(), buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(n));
-    if (n == 0) std::this_thread::sleep_for(2ms);
-  }
-  return all;
-}
-
-bool waitFor(const ImuSource& source, ConnectionStatus status, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (source.status() != status && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(5ms);
-  }
-  return source.status() == status;
-}
-
 // The testbed with the emulated device plugged in (run under umockdev-wrapper, as ctest does).
 class UmockdevUsb : public ::testing::Test {
  protected:
@@ -308,7 +289,7 @@ TEST_F(UmockdevUsb, StreamsBulkReportsSurvivesAnUnplugAndReconnects) {
   EXPECT_EQ(imu.starts(), 1);
   EXPECT_EQ(imu.lastRate(), 100);
 
-  auto samples = readAtLeast(dev, 12);
+  auto samples = testing::readAtLeast(dev, 12);
   ASSERT_EQ(samples.size(), 12u);
   for (int k = 0; k < 9; ++k) {
     EXPECT_EQ(samples[k].axes, (std::array<double, 3>{double(k), 2.0 * k, -256.0})) << k;
@@ -316,7 +297,8 @@ TEST_F(UmockdevUsb, StreamsBulkReportsSurvivesAnUnplugAndReconnects) {
   }
   EXPECT_EQ(samples[9].axes[0], 12.0);
   EXPECT_TRUE(samples[9].afterGap());
-  ASSERT_TRUE(waitFor(dev, ConnectionStatus::Disconnected, 3s)) << statusName(dev.status());
+  ASSERT_TRUE(testing::waitFor(dev, ConnectionStatus::Disconnected, 3s))
+      << statusName(dev.status());
   EXPECT_NE(dev.statusMessage().find("unplugged"), std::string::npos);
   SourceCounters c = dev.counters();
   EXPECT_EQ(c.malformed, 1u);
@@ -326,8 +308,8 @@ TEST_F(UmockdevUsb, StreamsBulkReportsSurvivesAnUnplugAndReconnects) {
   // The device answers again: reopened, started again, streaming.
   imu.push({report(500, 100, 4)});
   imu.replug();
-  ASSERT_TRUE(waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
-  samples = readAtLeast(dev, 4);
+  ASSERT_TRUE(testing::waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
+  samples = testing::readAtLeast(dev, 4);
   ASSERT_EQ(samples.size(), 4u);
   EXPECT_EQ(samples[0].axes[0], 100.0);
   EXPECT_FALSE(samples[0].afterGap());
@@ -350,8 +332,9 @@ TEST_F(UmockdevUsb, AHotPlugArrivalReopensTheDeviceWithoutARescan) {
   ASSERT_TRUE(source.ok()) << source.error().message;
   ImuSource& dev = **source;
   ASSERT_TRUE(dev.start().ok());
-  ASSERT_EQ(readAtLeast(dev, 3).size(), 3u);
-  ASSERT_TRUE(waitFor(dev, ConnectionStatus::Disconnected, 3s)) << statusName(dev.status());
+  ASSERT_EQ(testing::readAtLeast(dev, 3).size(), 3u);
+  ASSERT_TRUE(testing::waitFor(dev, ConnectionStatus::Disconnected, 3s))
+      << statusName(dev.status());
 
   // The device leaves, and comes back with a new address (so libusb reports an arrival even
   // when its monitor has not handled the removal yet).
@@ -363,8 +346,8 @@ TEST_F(UmockdevUsb, AHotPlugArrivalReopensTheDeviceWithoutARescan) {
   plugIn(6);
   tb_.uevent(kSysfs, "add");
 
-  ASSERT_TRUE(waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
-  const auto samples = readAtLeast(dev, 4);
+  ASSERT_TRUE(testing::waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
+  const auto samples = testing::readAtLeast(dev, 4);
   ASSERT_EQ(samples.size(), 4u);
   EXPECT_EQ(samples[0].axes[0], 3.0);
   EXPECT_EQ(imu.starts(), 2);
