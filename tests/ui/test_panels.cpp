@@ -33,8 +33,7 @@ class RecordingRenderer final : public Renderer {
   RenderedImage renderSphere(const SphereScene& scene, const OrbitCamera& camera, int width,
                              int height) override {
     const bool baked = scene.overlay != nullptr;
-    sphere_calls.push_back({scene, camera, width, height,
-                            baked ? scene.overlay->fingerprint() : 0,
+    sphere_calls.push_back({scene, camera, width, height, baked ? scene.overlay->fingerprint() : 0,
                             baked ? scene.overlay->drawData({1, 1})->TotalVtxCount : 0});
     return {1, 11, width, height};
   }
