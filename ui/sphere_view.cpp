@@ -2,6 +2,7 @@
 // observation dots, the live direction with its trail and the guide arc (2D overlays
 // placed with the same OrbitCamera::project the GUI test uses), and the legend.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -67,6 +68,9 @@ class SphereView final : public Panel {
     const float scale = state.scale;
     const SphereModel& m = state.sphere;
 
+    std::array<ScreenPoint, kTargetCount> marker_at;
+    for (int i = 0; i < kTargetCount; ++i) marker_at[i] = project(icosahedronTargets()[i]);
+
     // What changes only with the captures or the camera goes into the image.
     ImDrawList* baked = overlay_.begin(origin, size);
     drawAxisLabels(baked, project, scale);
@@ -74,7 +78,7 @@ class SphereView final : public Panel {
     // The 12 targets: back ones first (smaller, translucent), then the front ones.
     for (int pass = 0; pass < 2; ++pass) {
       for (int i = 0; i < kTargetCount; ++i) {
-        const ScreenPoint s = project(icosahedronTargets()[i]);
+        const ScreenPoint& s = marker_at[i];
         if (s.in_front != (pass == 1)) continue;
         drawTargetMarker(baked, ImVec2(s.x, s.y), i, m.targets[i], s.in_front, scale);
       }
@@ -103,7 +107,7 @@ class SphereView final : public Panel {
     // encloses a target when the sensor is held there.
     if (m.live && m.next_target) {
       const Vec3& target = icosahedronTargets()[*m.next_target];
-      const ScreenPoint t = project(target);
+      const ScreenPoint& t = marker_at[*m.next_target];
       const float keep_out = (kMarkerRadius + 6.0f) * scale;
       const auto arc = greatCircleArc(*m.live, target, 48);
       for (std::size_t i = 0; i + 1 < arc.size(); i += 2) {  // dashed
@@ -133,8 +137,7 @@ class SphereView final : public Panel {
                     2.5f * scale);
       // The centre dot, unless it would cover a marker's number.
       bool over_marker = false;
-      for (const Vec3& t : icosahedronTargets()) {
-        const ScreenPoint p = project(t);
+      for (const ScreenPoint& p : marker_at) {
         over_marker =
             over_marker || (p.in_front && std::hypot(p.x - s.x, p.y - s.y) < kMarkerRadius * scale);
       }
