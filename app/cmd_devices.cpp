@@ -24,7 +24,9 @@ struct DevicesArgs {
 int runDevices(const DevicesArgs& args) {
   SourceOptions options;
   options.profile_dir = args.profile_dir;
-  const std::vector<SourceEntry> entries = enumerateSources(options);
+  const std::string dir = profileDirectory(options);
+  const ProfileSet profiles = loadProfiles(dir);
+  const std::vector<SourceEntry> entries = enumerateSources(profiles, options);
   if (args.json) {
     nlohmann::json list = nlohmann::json::array();
     for (const SourceEntry& e : entries) {
@@ -51,8 +53,6 @@ int runDevices(const DevicesArgs& args) {
     std::printf("\n");
   }
   // Where the profiles that matched these devices came from, and any that could not be read.
-  const std::string dir = profileDirectory(options);
-  const ProfileSet profiles = loadProfiles(dir);
   std::printf("\ndevice profiles: %s (%zu loaded)\n", dir.c_str(), profiles.profiles.size());
   for (const Error& problem : profiles.problems)
     std::fprintf(stderr, "icocal devices: %s\n", problem.message.c_str());

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "device/profile.hpp"
 #include "device/source.hpp"
 
 namespace icocal::detail {
@@ -24,10 +25,11 @@ std::unique_ptr<ImuSource> makeUsbSource(std::uint16_t vid, std::uint16_t pid,
 std::unique_ptr<ImuSource> makeSerialSource(const std::string& port, int baud,
                                             const SourceOptions& options);
 
-/// HID, USB and serial devices present now (enumerateSources() adds sim first).
-void enumerateHid(const SourceOptions& options, std::vector<SourceEntry>& out);
-void enumerateUsb(const SourceOptions& options, std::vector<SourceEntry>& out);
-void enumerateSerial(const SourceOptions& options, std::vector<SourceEntry>& out);
+/// HID, USB and serial devices present now, matched against the profiles (enumerateSources()
+/// adds sim first).
+void enumerateHid(const ProfileSet& profiles, std::vector<SourceEntry>& out);
+void enumerateUsb(const ProfileSet& profiles, std::vector<SourceEntry>& out);
+void enumerateSerial(const ProfileSet& profiles, std::vector<SourceEntry>& out);
 
 /// The message for a device node that exists but cannot be opened (EACCES/EPERM).
 std::string permissionAdvice(const std::string& what);

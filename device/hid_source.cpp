@@ -215,11 +215,7 @@ class HidSource final : public ImuSource {
   }
 
   void reconnect(const std::stop_token& stop) {
-    const auto until = Clock::now() + options_.rescan_interval;
-    while (Clock::now() < until && !stop.stop_requested()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    if (stop.stop_requested()) return;
+    if (!waitForRescan(stop)) return;
     // The same device: same serial when it has one.
     if (!info_.serial.empty()) want_serial_ = info_.serial;
     if (!openDevice()) return;
@@ -247,9 +243,8 @@ std::unique_ptr<ImuSource> makeHidSource(std::uint16_t vid, std::uint16_t pid,
   return std::make_unique<HidSource>(vid, pid, serial, options);
 }
 
-void enumerateHid(const SourceOptions& options, std::vector<SourceEntry>& out) {
+void enumerateHid(const ProfileSet& profiles, std::vector<SourceEntry>& out) {
   if (!initHid()) return;
-  ProfileSet profiles = loadProfiles(profileDirectory(options));
   hid_device_info* list = hid_enumerate(0, 0);
   for (hid_device_info* d = list; d; d = d->next) {
     const DeviceProfile* profile = profiles.find(Transport::Hid, d->vendor_id, d->product_id);

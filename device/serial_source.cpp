@@ -300,11 +300,7 @@ class SerialSource final : public ImuSource {
   }
 
   void reconnect(const std::stop_token& stop) {
-    const auto until = Clock::now() + options_.rescan_interval;
-    while (Clock::now() < until && !stop.stop_requested()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    if (stop.stop_requested()) return;
+    if (!waitForRescan(stop)) return;
     if (openPort() && sendCommands(true)) {
       countReconnect();
       setStatus(ConnectionStatus::Streaming);
@@ -333,10 +329,9 @@ std::unique_ptr<ImuSource> makeSerialSource(const std::string& port, int baud,
   return std::make_unique<SerialSource>(port, baud, options);
 }
 
-void enumerateSerial(const SourceOptions& options, std::vector<SourceEntry>& out) {
+void enumerateSerial(const ProfileSet& profiles, std::vector<SourceEntry>& out) {
   sp_port** ports = nullptr;
   if (sp_list_ports(&ports) != SP_OK || !ports) return;
-  ProfileSet profiles = loadProfiles(profileDirectory(options));
   for (sp_port** p = ports; *p; ++p) {
     SourceEntry e;
     const char* name = sp_get_port_name(*p);

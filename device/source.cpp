@@ -4,9 +4,11 @@
 #include <cassert>
 #include <charconv>
 #include <chrono>
+#include <thread>
 #include <utility>
 
 #include "device/factories.hpp"
+#include "device/profile.hpp"
 
 namespace icocal {
 
@@ -96,6 +98,14 @@ void ImuSource::waitForRoom(const std::stop_token& stop) const {
   while (ring_.size() + 1 >= ring_.capacity() && !stop.stop_requested()) {
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
+}
+
+bool ImuSource::waitForRescan(const std::stop_token& stop) const {
+  const auto until = std::chrono::steady_clock::now() + options_.rescan_interval;
+  while (std::chrono::steady_clock::now() < until && !stop.stop_requested()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return !stop.stop_requested();
 }
 
 SourceCounters ImuSource::counters() const {
@@ -216,6 +226,11 @@ Result<std::unique_ptr<ImuSource>> openSource(std::string_view spec, const Sourc
 }
 
 std::vector<SourceEntry> enumerateSources(const SourceOptions& options) {
+  return enumerateSources(loadProfiles(profileDirectory(options)), options);
+}
+
+std::vector<SourceEntry> enumerateSources(const ProfileSet& profiles,
+                                          const SourceOptions& options) {
   std::vector<SourceEntry> entries;
   SourceEntry sim;
   sim.spec = "sim";
@@ -225,9 +240,9 @@ std::vector<SourceEntry> enumerateSources(const SourceOptions& options) {
   sim.matched = true;
   sim.note = "virtual sensor with known true calibration";
   entries.push_back(std::move(sim));
-  detail::enumerateHid(options, entries);
-  detail::enumerateUsb(options, entries);
-  detail::enumerateSerial(options, entries);
+  detail::enumerateHid(profiles, entries);
+  detail::enumerateUsb(profiles, entries);
+  detail::enumerateSerial(profiles, entries);
   return entries;
 }
 

@@ -151,6 +151,9 @@ class ImuSource {
   /// Waits (reader thread) until the ring buffer has room or stop is requested: for sources
   /// that can wait, such as a replay as fast as possible, so that nothing is dropped.
   void waitForRoom(const std::stop_token& stop) const;
+  /// Waits (reader thread) one SourceOptions::rescan_interval before an unplugged device is
+  /// looked for again, or until stop is requested. False when stop was requested.
+  bool waitForRescan(const std::stop_token& stop) const;
   void countGap(std::uint64_t lost) { dropped_gap_.fetch_add(lost, std::memory_order_relaxed); }
   void countMalformed() { malformed_.fetch_add(1, std::memory_order_relaxed); }
   void countReconnect() { reconnects_.fetch_add(1, std::memory_order_relaxed); }
@@ -166,6 +169,8 @@ class ImuSource {
   std::atomic<std::uint64_t> samples_{0}, dropped_gap_{0}, malformed_{0}, reconnects_{0};
   std::jthread reader_;
 };
+
+struct ProfileSet;  // device/profile.hpp
 
 /// One entry of enumerateSources(): a spec openSource() accepts and what it is.
 struct SourceEntry {
@@ -187,5 +192,8 @@ Result<std::unique_ptr<ImuSource>> openSource(std::string_view spec,
 /// Everything that can be opened now: the simulator, then HID, USB and serial devices that
 /// match a profile (and unmatched serial ports). Cheap enough to call every second or two.
 std::vector<SourceEntry> enumerateSources(const SourceOptions& options = {});
+/// The same, matched against profiles the caller has loaded already.
+std::vector<SourceEntry> enumerateSources(const ProfileSet& profiles,
+                                          const SourceOptions& options = {});
 
 }  // namespace icocal

@@ -347,10 +347,9 @@ std::unique_ptr<ImuSource> makeUsbSource(std::uint16_t vid, std::uint16_t pid,
   return std::make_unique<UsbSource>(vid, pid, options);
 }
 
-void enumerateUsb(const SourceOptions& options, std::vector<SourceEntry>& out) {
+void enumerateUsb(const ProfileSet& profiles, std::vector<SourceEntry>& out) {
   libusb_context* ctx = nullptr;
   if (libusb_init(&ctx) != 0) return;
-  ProfileSet profiles = loadProfiles(profileDirectory(options));
   libusb_device** list = nullptr;
   const ssize_t n = libusb_get_device_list(ctx, &list);
   for (ssize_t i = 0; i < n; ++i) {
