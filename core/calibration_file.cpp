@@ -331,13 +331,17 @@ CalibrationFile fromJsonOrThrow(const Json& doc) {
 
 }  // namespace
 
-std::string currentUtcIso8601() {
+std::string currentUtc(const char* format) {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
   gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
+  char buf[64];
+  const std::size_t n = std::strftime(buf, sizeof buf, format, &tm);
+  return std::string(buf, n);
+}
+
+std::string currentUtcIso8601() {
+  return currentUtc("%Y-%m-%dT%H:%M:%SZ");
 }
 
 Result<CalibrationFile> makeCalibrationFile(const SensorIdentity& sensor, const FitResult& fit,

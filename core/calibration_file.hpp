@@ -76,6 +76,8 @@ Result<CalibrationFile> readCalibrationFile(const std::string& path);
 /// or not at all. Used for every file icocal writes besides recordings.
 Status writeTextFileAtomically(const std::string& path, std::string_view text);
 
+/// The current UTC time in a strftime format, e.g. "%Y-%m-%d" (at most 63 characters).
+std::string currentUtc(const char* format);
 /// The current time as ISO 8601 UTC with seconds, "2026-12-13T05:30:00Z".
 std::string currentUtcIso8601();
 

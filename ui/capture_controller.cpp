@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 
@@ -40,22 +39,9 @@ SensorIdentity demoIdentity(const SimulatedSensor& sensor) {
   return d;
 }
 
-std::string todayIso() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[16];
-  std::strftime(text, sizeof text, "%Y-%m-%d", &tm);
-  return text;
-}
-
+/// A time stamp for the names of set-aside journals.
 std::string nowStamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y%m%d-%H%M%S", &tm);
-  return text;
+  return currentUtc("%Y%m%d-%H%M%S");
 }
 
 }  // namespace
@@ -181,7 +167,7 @@ Status CaptureController::start(AppState& state) {
 
 void CaptureController::useDevice(const SensorIdentity& device, AppState& state) {
   state.device_identity = device;
-  state.default_export_stem = defaultExportStem(device, todayIso());
+  state.default_export_stem = defaultExportStem(device, currentUtc("%Y-%m-%d"));
   if (sameDevice(session_.device(), device)) return;
   const std::size_t n = session_.observations().size();
   if (n == 0 && journal_path_.empty()) {
