@@ -41,9 +41,7 @@ TEST_F(InstallTest, AnInstalledIcocalFindsItsOwnProfiles) {
   loaded += " loaded)";
   auto r = sh(devices);
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("device profiles: " + profiles + " (" + std::to_string(copied) + " loaded)"),
-            std::string::npos)
-      << r.out;
+  EXPECT_NE(r.out.find("device profiles: " + profiles + loaded), std::string::npos) << r.out;
   EXPECT_EQ(r.err, "");
   // A broken profile in that folder is named, and the others still load.
   std::ofstream(profiles + "/broken.json") << "{ \"name\": ";
