@@ -10,9 +10,9 @@
 #include <memory>
 
 #include "app/commands.hpp"
-#include "core/calibration_file.hpp"
-#include "core/export.hpp"
-#include "core/recording.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/files/export.hpp"
+#include "core/files/recording.hpp"
 
 namespace icocal::cli {
 namespace {

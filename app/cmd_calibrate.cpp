@@ -5,11 +5,11 @@
 #include <memory>
 
 #include "app/commands.hpp"
-#include "core/calibration_file.hpp"
-#include "core/fit.hpp"
-#include "core/fit_json.hpp"
-#include "core/recording.hpp"
-#include "core/stillness.hpp"
+#include "core/capture/stillness.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/files/fit_json.hpp"
+#include "core/files/recording.hpp"
+#include "core/model/fit.hpp"
 
 namespace icocal::cli {
 namespace {

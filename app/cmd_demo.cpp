@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "app/commands.hpp"
-#include "core/session.hpp"
-#include "core/simulator.hpp"
+#include "core/capture/session.hpp"
+#include "core/capture/simulator.hpp"
 
 namespace icocal::cli {
 namespace {

@@ -2,8 +2,8 @@
 #include <cstdio>
 
 #include "app/commands.hpp"
-#include "core/design.hpp"
-#include "core/fit_json.hpp"
+#include "core/files/fit_json.hpp"
+#include "core/model/design.hpp"
 
 namespace icocal::cli {
 

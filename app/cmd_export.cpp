@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "app/commands.hpp"
-#include "core/calibration_file.hpp"
-#include "core/export.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/files/export.hpp"
 
 namespace icocal::cli {
 namespace {

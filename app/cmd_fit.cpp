@@ -3,9 +3,9 @@
 #include <cstdio>
 
 #include "app/commands.hpp"
-#include "core/fit.hpp"
-#include "core/fit_json.hpp"
-#include "core/recording.hpp"
+#include "core/files/fit_json.hpp"
+#include "core/files/recording.hpp"
+#include "core/model/fit.hpp"
 
 namespace icocal::cli {
 namespace {

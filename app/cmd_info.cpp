@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "app/commands.hpp"
-#include "core/calibration_file.hpp"
+#include "core/files/calibration_file.hpp"
 
 namespace icocal::cli {
 namespace {

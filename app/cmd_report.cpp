@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "app/commands.hpp"
-#include "core/calibration_file.hpp"
-#include "core/report.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/files/report.hpp"
 
 namespace icocal::cli {
 namespace {

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "core/calibration_file.hpp"
-#include "core/export.hpp"
-#include "core/recording.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/files/export.hpp"
+#include "core/files/recording.hpp"
 
 namespace icocal {
 namespace {

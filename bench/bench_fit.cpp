@@ -8,7 +8,7 @@
 
 #include <Eigen/Geometry>
 
-#include "core/fit.hpp"
+#include "core/model/fit.hpp"
 
 namespace icocal {
 namespace {

@@ -10,11 +10,11 @@
 #include <fstream>
 #include <vector>
 
-#include "core/fit.hpp"
-#include "core/recording.hpp"
-#include "core/session.hpp"
-#include "core/simulator.hpp"
-#include "core/stillness.hpp"
+#include "core/capture/session.hpp"
+#include "core/capture/simulator.hpp"
+#include "core/capture/stillness.hpp"
+#include "core/files/recording.hpp"
+#include "core/model/fit.hpp"
 
 namespace icocal {
 namespace {

@@ -1,19 +1,25 @@
 # icocal_core: the calibration engine. Eigen, the standard library and nlohmann-json only:
 # nothing here includes GL, ImGui, GLFW, hidapi or libusb.
+#
+# Three rooms, each including only its own headers and those of the rooms below it:
+#   model/    the model, the estimators, the design of experiments     (Eigen only)
+#   capture/  samples, stillness, sessions, the journal, the simulator (model)
+#   files/    recordings, the calibration file, exports, the report    (model, capture)
+# so the direction is files → capture → model; tests/core/test_rooms checks it.
 add_library(icocal_core STATIC
-  model.cpp
-  design.cpp
-  fit.cpp
-  recording.cpp
-  calibration_file.cpp
-  export.cpp
-  report.cpp
-  simulator.cpp
-  stillness.cpp
-  session.cpp
-  journal.cpp
-  durable.cpp
-  fit_json.cpp
+  model/model.cpp
+  model/design.cpp
+  model/fit.cpp
+  capture/simulator.cpp
+  capture/stillness.cpp
+  capture/session.cpp
+  capture/journal.cpp
+  capture/durable.cpp
+  files/recording.cpp
+  files/calibration_file.cpp
+  files/export.cpp
+  files/report.cpp
+  files/fit_json.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icocal_core

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "core/sample.hpp"
+#include "core/capture/sample.hpp"
 #include "device/profile.hpp"
 
 namespace icocal {

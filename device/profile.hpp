@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "core/model.hpp"
-#include "core/result.hpp"
+#include "core/model/model.hpp"
+#include "core/model/result.hpp"
 #include "device/source.hpp"
 
 namespace icocal {

@@ -8,8 +8,8 @@
 #include <span>
 #include <string>
 
-#include "core/result.hpp"
-#include "core/sample.hpp"
+#include "core/capture/sample.hpp"
+#include "core/model/result.hpp"
 #include "device/source.hpp"
 
 namespace icocal {

@@ -1,4 +1,4 @@
-// The `replay:FILE` source: a recording (core/recording.hpp) played at its own pace, scaled,
+// The `replay:FILE` source: a recording (core/files/recording.hpp) played at its own pace, scaled,
 // or as fast as possible. Device identity and units come from the `# key: value` header
 // comments that `record` writes (device/recorder.hpp); without them the units are unknown.
 #include <chrono>
@@ -6,7 +6,7 @@
 #include <optional>
 #include <thread>
 
-#include "core/recording.hpp"
+#include "core/files/recording.hpp"
 #include "device/factories.hpp"
 #include "device/recorder.hpp"
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <span>
 
-#include "core/sample.hpp"
+#include "core/capture/sample.hpp"
 #include "device/profile.hpp"
 
 namespace icocal {

@@ -11,7 +11,7 @@
 #include <memory>
 #include <span>
 
-#include "core/sample.hpp"
+#include "core/capture/sample.hpp"
 
 namespace icocal {
 

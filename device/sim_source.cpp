@@ -1,5 +1,5 @@
-// The `sim` source: a virtual ADXL345 (core/simulator.hpp) in a reader thread, paced in real
-// time. Its orientation is held where the caller sets it, or follows a scripted tour.
+// The `sim` source: a virtual ADXL345 (core/capture/simulator.hpp) in a reader thread, paced in
+// real time. Its orientation is held where the caller sets it, or follows a scripted tour.
 #include <chrono>
 #include <mutex>
 #include <optional>

@@ -18,10 +18,10 @@
 
 #include <Eigen/Geometry>
 
-#include "core/result.hpp"
-#include "core/sample.hpp"
-#include "core/sensor.hpp"
-#include "core/simulator.hpp"
+#include "core/capture/sample.hpp"
+#include "core/capture/sensor.hpp"
+#include "core/capture/simulator.hpp"
+#include "core/model/result.hpp"
 #include "device/ring_buffer.hpp"
 
 namespace icocal {

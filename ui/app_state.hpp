@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "core/calibration_file.hpp"
-#include "core/session.hpp"
+#include "core/capture/session.hpp"
+#include "core/files/calibration_file.hpp"
 #include "ui/heat_map.hpp"
 #include "ui/layout.hpp"
 #include "ui/settings.hpp"

@@ -4,7 +4,7 @@
 
 #include <glm/glm.hpp>
 
-#include "core/model.hpp"
+#include "core/model/model.hpp"
 
 namespace icocal::ui {
 

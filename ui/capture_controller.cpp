@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/calibration_file.hpp"
-#include "core/export.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/files/export.hpp"
 #include "ui/settings.hpp"
 
 #ifdef ICOCAL_UI_WITH_DEVICES

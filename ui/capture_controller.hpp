@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "core/result.hpp"
-#include "core/session.hpp"
-#include "core/simulator.hpp"
+#include "core/capture/session.hpp"
+#include "core/capture/simulator.hpp"
+#include "core/model/result.hpp"
 #include "ui/app.hpp"
 #include "ui/app_state.hpp"
 

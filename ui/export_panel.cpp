@@ -7,7 +7,7 @@
 
 #include <imgui.h>
 
-#include "core/calibration_file.hpp"
+#include "core/files/calibration_file.hpp"
 #include "ui/app_state.hpp"
 #include "ui/panels.hpp"
 #include "ui/theme.hpp"

@@ -6,8 +6,8 @@
 #include <string_view>
 #include <vector>
 
-#include "core/model.hpp"
-#include "core/result.hpp"
+#include "core/model/model.hpp"
+#include "core/model/result.hpp"
 
 namespace icocal::ui {
 

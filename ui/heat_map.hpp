@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "core/design.hpp"
+#include "core/model/design.hpp"
 
 namespace icocal::ui {
 

@@ -8,8 +8,8 @@
 
 #include <glm/glm.hpp>
 
-#include "core/model.hpp"
-#include "core/result.hpp"
+#include "core/model/model.hpp"
+#include "core/model/result.hpp"
 #include "ui/camera.hpp"
 #include "ui/colour_scale.hpp"
 #include "ui/heat_map.hpp"

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "core/result.hpp"
+#include "core/model/result.hpp"
 #include "ui/camera.hpp"
 
 namespace icocal::ui {

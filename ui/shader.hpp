@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "core/result.hpp"
+#include "core/model/result.hpp"
 #include "ui/gl.hpp"
 
 namespace icocal::ui {

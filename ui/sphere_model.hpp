@@ -7,8 +7,8 @@
 #include <span>
 #include <vector>
 
-#include "core/design.hpp"
-#include "core/session.hpp"
+#include "core/capture/session.hpp"
+#include "core/model/design.hpp"
 #include "ui/colour_scale.hpp"
 
 namespace icocal::ui {

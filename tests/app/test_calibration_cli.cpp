@@ -15,8 +15,8 @@
 #include <random>
 #include <sstream>
 
-#include "core/calibration_file.hpp"
-#include "core/recording.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/files/recording.hpp"
 #include "tests/support/cli_test.hpp"
 
 #ifndef ICOCAL_CLI

@@ -11,7 +11,7 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
-#include "core/design.hpp"
+#include "core/model/design.hpp"
 #include "tests/support/cli_test.hpp"
 
 namespace icocal {

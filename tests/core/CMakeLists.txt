@@ -9,8 +9,10 @@ add_executable(icocal_core_tests
   test_stillness.cpp
   test_session.cpp
   test_journal.cpp
+  test_rooms.cpp
 )
 target_link_libraries(icocal_core_tests PRIVATE icocal_core GTest::gtest_main icocal_warnings)
 target_compile_definitions(icocal_core_tests PRIVATE ICOCAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
-                                                   ICOCAL_TEST_C_COMPILER="${CMAKE_C_COMPILER}")
+                                                   ICOCAL_TEST_C_COMPILER="${CMAKE_C_COMPILER}"
+                                                   ICOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(icocal_core_tests PROPERTIES LABELS core TIMEOUT 120 DISCOVERY_TIMEOUT 60)

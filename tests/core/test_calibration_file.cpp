@@ -12,9 +12,9 @@
 
 #include <Eigen/LU>
 
-#include "core/calibration_file.hpp"
-#include "core/design.hpp"
-#include "core/fit.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/model/design.hpp"
+#include "core/model/fit.hpp"
 
 #ifndef ICOCAL_TEST_DATA_DIR
 #error "ICOCAL_TEST_DATA_DIR must name tests/data"

@@ -4,7 +4,7 @@
 
 #include <Eigen/Geometry>
 
-#include "core/design.hpp"
+#include "core/model/design.hpp"
 
 namespace icocal {
 namespace {

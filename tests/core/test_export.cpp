@@ -7,10 +7,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/calibration_file.hpp"
-#include "core/export.hpp"
-#include "core/recording.hpp"
-#include "core/report.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/files/export.hpp"
+#include "core/files/recording.hpp"
+#include "core/files/report.hpp"
 
 #ifndef ICOCAL_TEST_DATA_DIR
 #error "ICOCAL_TEST_DATA_DIR must name tests/data"

@@ -4,7 +4,7 @@
 
 #include <Eigen/Dense>
 
-#include "core/fit.hpp"
+#include "core/model/fit.hpp"
 
 namespace icocal {
 namespace {

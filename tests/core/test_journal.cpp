@@ -14,9 +14,9 @@
 #include <sstream>
 #include <thread>
 
-#include "core/journal.hpp"
-#include "core/session.hpp"
-#include "core/simulator.hpp"
+#include "core/capture/journal.hpp"
+#include "core/capture/session.hpp"
+#include "core/capture/simulator.hpp"
 
 namespace icocal {
 namespace {

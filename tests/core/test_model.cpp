@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "core/model.hpp"
+#include "core/model/model.hpp"
 
 namespace icocal {
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/recording.hpp"
+#include "core/files/recording.hpp"
 
 namespace icocal {
 namespace {

@@ -9,8 +9,8 @@
 
 #include <Eigen/Geometry>
 
-#include "core/session.hpp"
-#include "core/simulator.hpp"
+#include "core/capture/session.hpp"
+#include "core/capture/simulator.hpp"
 
 namespace icocal {
 namespace {

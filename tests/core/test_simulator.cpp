@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/design.hpp"
-#include "core/simulator.hpp"
+#include "core/capture/simulator.hpp"
+#include "core/model/design.hpp"
 
 namespace icocal {
 namespace {

@@ -12,10 +12,10 @@
 #include <numbers>
 #include <vector>
 
-#include "core/fit.hpp"
-#include "core/recording.hpp"
-#include "core/simulator.hpp"
-#include "core/stillness.hpp"
+#include "core/capture/simulator.hpp"
+#include "core/capture/stillness.hpp"
+#include "core/files/recording.hpp"
+#include "core/model/fit.hpp"
 
 namespace icocal {
 namespace {

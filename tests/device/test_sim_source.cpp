@@ -7,7 +7,7 @@
 #include <thread>
 #include <vector>
 
-#include "core/fit.hpp"
+#include "core/model/fit.hpp"
 #include "device/source.hpp"
 
 namespace icocal {

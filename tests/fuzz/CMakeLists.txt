@@ -29,10 +29,10 @@ endif()
 # libFuzzer sees their coverage).
 icocal_add_fuzzer(fuzz_calibration_file fuzz_calibration_file.cpp SEEDS ${PROJECT_SOURCE_DIR}/tests/data
                   LIBS icocal_core)
-target_sources(fuzz_calibration_file PRIVATE ${PROJECT_SOURCE_DIR}/core/calibration_file.cpp)
+target_sources(fuzz_calibration_file PRIVATE ${PROJECT_SOURCE_DIR}/core/files/calibration_file.cpp)
 target_compile_definitions(fuzz_calibration_file PRIVATE
   ICOCAL_GOLDEN_PATH="${PROJECT_SOURCE_DIR}/tests/data/golden.icocal.json")
 icocal_add_fuzzer(fuzz_recording fuzz_recording.cpp SEEDS ${seeds}/recording LIBS icocal_core)
-target_sources(fuzz_recording PRIVATE ${PROJECT_SOURCE_DIR}/core/recording.cpp)
+target_sources(fuzz_recording PRIVATE ${PROJECT_SOURCE_DIR}/core/files/recording.cpp)
 # The session journal, replayed into a session as the app reopens it after a crash.
 icocal_add_fuzzer(fuzz_journal fuzz_journal.cpp SEEDS ${seeds}/journal LIBS icocal_core)

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <string>
 
-#include "core/calibration_file.hpp"
+#include "core/files/calibration_file.hpp"
 
 namespace {
 

@@ -9,8 +9,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "core/journal.hpp"
-#include "core/session.hpp"
+#include "core/capture/journal.hpp"
+#include "core/capture/session.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const int fd = ::memfd_create("fuzz_journal", MFD_CLOEXEC);

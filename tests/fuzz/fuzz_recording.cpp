@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "core/recording.hpp"
+#include "core/files/recording.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const int fd = ::memfd_create("fuzz_recording", MFD_CLOEXEC);

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/calibration_file.hpp"
+#include "core/files/calibration_file.hpp"
 #include "ui/capture_controller.hpp"
 
 namespace icocal::ui {

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/design.hpp"
+#include "core/model/design.hpp"
 #include "ui/camera.hpp"
 #include "ui/colour_scale.hpp"
 #include "ui/embedded.hpp"

@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 #include <stb_image.h>
 
-#include "core/design.hpp"
+#include "core/model/design.hpp"
 #include "ui/camera.hpp"
 #include "ui/colour_scale.hpp"
 #include "ui/heat_map.hpp"

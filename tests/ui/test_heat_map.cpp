@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/design.hpp"
+#include "core/model/design.hpp"
 #include "ui/heat_map.hpp"
 
 namespace icocal::ui {

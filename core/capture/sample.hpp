@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "core/model.hpp"
+#include "core/model/model.hpp"
 
 namespace icocal {
 

@@ -1,5 +1,5 @@
 // Virtual ADXL345 and simulated calibration tour (see simulator.hpp).
-#include "core/simulator.hpp"
+#include "core/capture/simulator.hpp"
 
 #include <algorithm>
 #include <cassert>

@@ -1,7 +1,8 @@
 // A calibration session: turns a live sample stream into captured poses (auto at the 12
 // icosahedron targets, or manual), owns the observations, refits after every change and
 // hands the GUI a plain, copyable SessionSnapshot. Every change is journaled to disk as it
-// happens (core/journal.hpp), so a crash loses nothing captured. Thresholds: docs/capture.md.
+// happens (core/capture/journal.hpp), so a crash loses nothing captured. Thresholds:
+// docs/capture.md.
 #pragma once
 
 #include <array>
@@ -12,13 +13,13 @@
 #include <string>
 #include <vector>
 
-#include "core/design.hpp"
-#include "core/fit.hpp"
-#include "core/observation.hpp"
-#include "core/result.hpp"
-#include "core/sample.hpp"
-#include "core/sensor.hpp"
-#include "core/stillness.hpp"
+#include "core/capture/sample.hpp"
+#include "core/capture/sensor.hpp"
+#include "core/capture/stillness.hpp"
+#include "core/model/design.hpp"
+#include "core/model/fit.hpp"
+#include "core/model/observation.hpp"
+#include "core/model/result.hpp"
 
 namespace icocal {
 

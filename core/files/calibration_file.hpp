@@ -12,11 +12,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/fit.hpp"
-#include "core/observation.hpp"
-#include "core/result.hpp"
-#include "core/sample.hpp"
-#include "core/sensor.hpp"
+#include "core/capture/sample.hpp"
+#include "core/capture/sensor.hpp"
+#include "core/model/fit.hpp"
+#include "core/model/observation.hpp"
+#include "core/model/result.hpp"
 
 namespace icocal {
 

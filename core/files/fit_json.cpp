@@ -1,4 +1,4 @@
-#include "core/fit_json.hpp"
+#include "core/files/fit_json.hpp"
 
 namespace icocal {
 

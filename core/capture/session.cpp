@@ -1,5 +1,5 @@
 // Calibration session (see session.hpp and docs/capture.md).
-#include "core/session.hpp"
+#include "core/capture/session.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "core/journal.hpp"
+#include "core/capture/journal.hpp"
 
 namespace icocal {
 

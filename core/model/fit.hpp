@@ -9,10 +9,10 @@
 #include <string_view>
 #include <vector>
 
-#include "core/design.hpp"
-#include "core/model.hpp"
-#include "core/observation.hpp"
-#include "core/result.hpp"
+#include "core/model/design.hpp"
+#include "core/model/model.hpp"
+#include "core/model/observation.hpp"
+#include "core/model/result.hpp"
 
 namespace icocal {
 

@@ -8,9 +8,9 @@
 #include <string_view>
 #include <vector>
 
-#include "core/model.hpp"
-#include "core/observation.hpp"
-#include "core/sample.hpp"
+#include "core/capture/sample.hpp"
+#include "core/model/model.hpp"
+#include "core/model/observation.hpp"
 
 namespace icocal {
 

@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "core/calibration_file.hpp"
-#include "core/session.hpp"
+#include "core/capture/session.hpp"
+#include "core/files/calibration_file.hpp"
 
 namespace icocal {
 

@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "core/result.hpp"
-#include "core/sample.hpp"
+#include "core/capture/sample.hpp"
+#include "core/model/result.hpp"
 
 namespace icocal {
 

@@ -1,4 +1,4 @@
-#include "core/recording.hpp"
+#include "core/files/recording.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>

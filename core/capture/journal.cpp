@@ -1,5 +1,5 @@
 // Session journal: JSON lines, fsynced per change (see journal.hpp).
-#include "core/journal.hpp"
+#include "core/capture/journal.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,7 +11,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/durable.hpp"
+#include "core/capture/durable.hpp"
 
 namespace icocal {
 

@@ -1,4 +1,4 @@
-#include "core/fit.hpp"
+#include "core/model/fit.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -8,9 +8,9 @@
 #include <string_view>
 #include <vector>
 
-#include "core/calibration_file.hpp"
-#include "core/recording.hpp"
-#include "core/result.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/files/recording.hpp"
+#include "core/model/result.hpp"
 
 namespace icocal {
 

@@ -1,4 +1,4 @@
-#include "core/design.hpp"
+#include "core/model/design.hpp"
 
 #include <algorithm>
 #include <cmath>

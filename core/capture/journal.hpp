@@ -11,10 +11,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/observation.hpp"
-#include "core/result.hpp"
-#include "core/sensor.hpp"
-#include "core/session.hpp"
+#include "core/capture/sensor.hpp"
+#include "core/capture/session.hpp"
+#include "core/model/observation.hpp"
+#include "core/model/result.hpp"
 
 namespace icocal {
 

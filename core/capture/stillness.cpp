@@ -1,5 +1,5 @@
 // Sliding-window stillness detector (see stillness.hpp and docs/capture.md).
-#include "core/stillness.hpp"
+#include "core/capture/stillness.hpp"
 
 #include <algorithm>
 #include <cassert>

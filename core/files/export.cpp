@@ -1,4 +1,4 @@
-#include "core/export.hpp"
+#include "core/files/export.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "core/durable.hpp"
+#include "core/capture/durable.hpp"
 
 namespace icocal {
 namespace {

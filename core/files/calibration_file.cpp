@@ -1,4 +1,4 @@
-#include "core/calibration_file.hpp"
+#include "core/files/calibration_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -15,7 +15,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/durable.hpp"
+#include "core/capture/durable.hpp"
 
 namespace icocal {
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstddef>
 
-#include "core/model.hpp"
+#include "core/model/model.hpp"
 
 namespace icocal {
 

@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/fit.hpp"
+#include "core/model/fit.hpp"
 
 namespace icocal {
 

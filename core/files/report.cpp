@@ -1,11 +1,11 @@
-#include "core/report.hpp"
+#include "core/files/report.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
 
-#include "core/design.hpp"
+#include "core/model/design.hpp"
 
 namespace icocal {
 namespace {

@@ -9,10 +9,10 @@
 
 #include <Eigen/Geometry>
 
-#include "core/design.hpp"
-#include "core/model.hpp"
-#include "core/observation.hpp"
-#include "core/sample.hpp"
+#include "core/capture/sample.hpp"
+#include "core/model/design.hpp"
+#include "core/model/model.hpp"
+#include "core/model/observation.hpp"
 
 namespace icocal {
 

@@ -1,4 +1,4 @@
-#include "core/durable.hpp"
+#include "core/capture/durable.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

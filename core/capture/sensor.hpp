@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "core/sample.hpp"
+#include "core/capture/sample.hpp"
 
 namespace icocal {
 
