@@ -20,6 +20,7 @@ add_library(icocal_core STATIC
   files/export.cpp
   files/report.cpp
   files/fit_json.cpp
+  files/format_reader.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icocal_core
