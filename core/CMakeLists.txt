@@ -22,6 +22,7 @@ add_library(icocal_core STATIC
   files/fit_json.cpp
   files/format_reader.cpp
   files/cwa_format.cpp
+  files/cwa_reader.cpp
   files/cwa_writer.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -3,6 +3,7 @@ add_executable(icocal_core_tests
   test_design.cpp
   test_fit.cpp
   test_recording.cpp
+  test_cwa.cpp
   test_calibration_file.cpp
   test_export.cpp
   test_simulator.cpp
