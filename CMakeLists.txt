@@ -47,6 +47,8 @@ find_package(CLI11 REQUIRED)
 find_package(FastFloat REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
+# The ActiGraph .gt3x container (a ZIP archive), read entry by entry (Debian libzip-dev).
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 
 add_subdirectory(core)
 if(ICOCAL_BUILD_DEVICES)

@@ -1,4 +1,5 @@
-# icocal_core: the calibration engine. Eigen, the standard library and nlohmann-json only:
+# icocal_core: the calibration engine. Eigen, the standard library, nlohmann-json and libzip
+# (the .gt3x container) only:
 # nothing here includes GL, ImGui, GLFW, hidapi or libusb.
 #
 # Three rooms, each including only its own headers and those of the rooms below it:
@@ -24,9 +25,11 @@ add_library(icocal_core STATIC
   files/cwa_format.cpp
   files/cwa_reader.cpp
   files/cwa_writer.cpp
+  files/gt3x_reader.cpp
+  files/geneactiv_reader.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icocal_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE icocal_warnings FastFloat::fast_float Threads::Threads)
+  PRIVATE icocal_warnings FastFloat::fast_float Threads::Threads PkgConfig::LIBZIP)
 target_compile_definitions(icocal_core PUBLIC ICOCAL_VERSION="${PROJECT_VERSION}")
