@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "core/files/cwa_format.hpp"
@@ -314,11 +315,13 @@ void CwaReader::pushAnchor(const Block& b) {
 }
 
 bool CwaReader::readBlock(std::vector<Sample>& out) {
-  out.clear();
   gyro_.clear();
   if (pending_ < 0) {
     Block& b = blocks_[0];
-    if (!fetch(b)) return false;
+    if (!fetch(b)) {
+      out.clear();
+      return false;
+    }
     // The first valid block of the file: no sample before it, so no gap to record (damaged
     // blocks before it are counted all the same).
     gap_reason_.clear();
@@ -356,25 +359,52 @@ bool CwaReader::readBlock(std::vector<Sample>& out) {
 
 void CwaReader::emit(const Block& b, std::vector<Sample>& out) {
   const int n = b.count;
-  out.resize(std::size_t(n));
+  out.resize(std::size_t(n));  // no work when the caller's vector has this size already
+  Sample* const o = out.data();
   const unsigned char* d = b.bytes + cwa::kBlockHeaderBytes;
   const std::uint16_t light_scale = cwa::readU16(b.bytes + 18);
   const float temperature = cwa::temperatureCelsius(cwa::readU16(b.bytes + 20));
-  const double range = b.rate_code == 0 ? info_.range_g : cwa::rangeFromCode(b.rate_code);
+  const int range = b.rate_code == 0 ? int(info_.range_g) : 16 >> (b.rate_code >> 6);
   noteTemperature(temperature);
 
-  // Axes.
-  double saturated_at = 0;
+  // Times: piecewise linear through the segment's anchors (formats.md §1.6).
+  const double g0 = double(b.first);
+  if (anchor_count_ < 2) {
+    const double period = 1.0 / b.rate_hz;
+    const Anchor& a = anchors_[0];
+    for (int i = 0; i < n; ++i) o[i].t = a.t + (g0 + i - a.g) * period;
+  } else {
+    int j = 0;
+    double slope = (anchors_[1].t - anchors_[0].t) / (anchors_[1].g - anchors_[0].g);
+    for (int i = 0; i < n; ++i) {
+      const double g = g0 + i;
+      while (j + 2 < anchor_count_ && anchors_[std::size_t(j + 1)].g <= g) {
+        ++j;
+        slope = (anchors_[std::size_t(j + 1)].t - anchors_[std::size_t(j)].t) /
+                (anchors_[std::size_t(j + 1)].g - anchors_[std::size_t(j)].g);
+      }
+      o[i].t = anchors_[std::size_t(j)].t + (g - anchors_[std::size_t(j)].g) * slope;
+    }
+  }
+
+  // Axes, temperature, flags in one pass; saturation compared in counts.
   if (b.layout == cwa::kAx3Packed) {
-    const int e_range = std::max(0, int(std::lround(std::log2(range))) - 1);
-    saturated_at = kSaturation * double(511 << e_range) / 256.0;
+    // ±2 g holds 511 (e = 0), ±4 g 511 << 1, ±8 g 511 << 2, ±16 g 511 << 3, in 1/256 g.
+    const int e_range = range >= 16 ? 3 : range >= 8 ? 2 : range >= 4 ? 1 : 0;
+    const auto saturated_at = std::int32_t(std::ceil(kSaturation * double(511 << e_range)));
     for (int i = 0; i < n; ++i) {
       const std::uint32_t w = cwa::readU32(d + 4 * i);
       const int e = int(w >> 30);
-      Sample& s = out[std::size_t(i)];
-      s.axes[0] = double(field10(w, 0) * (1 << e)) * (1.0 / 256.0);
-      s.axes[1] = double(field10(w, 10) * (1 << e)) * (1.0 / 256.0);
-      s.axes[2] = double(field10(w, 20) * (1 << e)) * (1.0 / 256.0);
+      const std::int32_t x = field10(w, 0) * (1 << e);
+      const std::int32_t y = field10(w, 10) * (1 << e);
+      const std::int32_t z = field10(w, 20) * (1 << e);
+      Sample& s = o[i];
+      s.axes[0] = double(x) * (1.0 / 256.0);
+      s.axes[1] = double(y) * (1.0 / 256.0);
+      s.axes[2] = double(z) * (1.0 / 256.0);
+      s.temperature = temperature;
+      const std::int32_t peak = std::max(std::max(std::abs(x), std::abs(y)), std::abs(z));
+      s.flags = peak >= saturated_at ? kSampleSaturated : 0u;
     }
   } else {
     const int axes = b.layout >> 4;
@@ -382,14 +412,21 @@ void CwaReader::emit(const Block& b, std::vector<Sample>& out) {
     const int a_code = light_scale >> 13;
     const double lsb_per_g = double(1 << (8 + a_code));
     const double to_g = 1.0 / lsb_per_g;
-    saturated_at = kSaturation * std::min(range * lsb_per_g - 1.0, 32767.0) * to_g;
+    const auto saturated_at =
+        std::int32_t(std::ceil(kSaturation * std::min(double(range) * lsb_per_g - 1.0, 32767.0)));
     const int stride = 2 * axes;
     for (int i = 0; i < n; ++i) {
       const unsigned char* q = d + stride * i + 2 * accel_at;
-      Sample& s = out[std::size_t(i)];
-      s.axes[0] = double(std::int16_t(cwa::readU16(q))) * to_g;
-      s.axes[1] = double(std::int16_t(cwa::readU16(q + 2))) * to_g;
-      s.axes[2] = double(std::int16_t(cwa::readU16(q + 4))) * to_g;
+      const std::int32_t x = std::int16_t(cwa::readU16(q));
+      const std::int32_t y = std::int16_t(cwa::readU16(q + 2));
+      const std::int32_t z = std::int16_t(cwa::readU16(q + 4));
+      Sample& s = o[i];
+      s.axes[0] = double(x) * to_g;
+      s.axes[1] = double(y) * to_g;
+      s.axes[2] = double(z) * to_g;
+      s.temperature = temperature;
+      const std::int32_t peak = std::max(std::max(std::abs(x), std::abs(y)), std::abs(z));
+      s.flags = peak >= saturated_at ? kSampleSaturated : 0u;
     }
     if (axes >= 6 && options_.keep_gyroscope) {
       const double to_dps = double(8000 >> ((light_scale >> 10) & 7)) / 32768.0;
@@ -401,34 +438,6 @@ void CwaReader::emit(const Block& b, std::vector<Sample>& out) {
               float(double(std::int16_t(cwa::readU16(q + 2 * a))) * to_dps);
       }
     }
-  }
-
-  // Times: piecewise linear through the segment's anchors (formats.md §1.6).
-  const double g0 = double(b.first);
-  if (anchor_count_ < 2) {
-    const double period = 1.0 / b.rate_hz;
-    const Anchor& a = anchors_[0];
-    for (int i = 0; i < n; ++i) out[std::size_t(i)].t = a.t + (g0 + i - a.g) * period;
-  } else {
-    int j = 0;
-    double slope = (anchors_[1].t - anchors_[0].t) / (anchors_[1].g - anchors_[0].g);
-    for (int i = 0; i < n; ++i) {
-      const double g = g0 + i;
-      while (j + 2 < anchor_count_ && anchors_[std::size_t(j + 1)].g <= g) {
-        ++j;
-        slope = (anchors_[std::size_t(j + 1)].t - anchors_[std::size_t(j)].t) /
-                (anchors_[std::size_t(j + 1)].g - anchors_[std::size_t(j)].g);
-      }
-      out[std::size_t(i)].t = anchors_[std::size_t(j)].t + (g - anchors_[std::size_t(j)].g) * slope;
-    }
-  }
-
-  for (Sample& s : out) {
-    s.temperature = temperature;
-    s.flags = (std::fabs(s.axes[0]) >= saturated_at || std::fabs(s.axes[1]) >= saturated_at ||
-               std::fabs(s.axes[2]) >= saturated_at)
-                  ? kSampleSaturated
-                  : 0u;
   }
 
   // A gap before this block: recorded once, on its first sample.

@@ -226,6 +226,7 @@ TEST(Cwa, SkdhAx6MatchesItsReferenceDecodingSampleForSample) {
   }
   EXPECT_EQ(i, d.samples.size());
   EXPECT_LT(worst_dt, 0.020);
+  std::printf("skdh_ax6_sample.cwa: largest time difference to skdh %.2f ms\n", worst_dt * 1e3);
 }
 
 // The other temperature formulas of formats.md §1.8, at the AX3 file's raw values: their
@@ -270,6 +271,8 @@ TEST(Cwa, CorruptBlockFileGivesTheCleanSamplesMinusTheDamagedBlocks) {
   }
   // Only the ends of segments are extrapolated instead of interpolated.
   EXPECT_LT(worst_dt, 0.002);
+  std::printf("corrupt-block file: largest time difference to the clean file %.3f ms\n",
+              worst_dt * 1e3);
   // One gap (blocks 13–14); blocks 0 and 142–144 are at the ends, with nothing to span.
   ASSERT_EQ(c.gaps, 1u);
   const std::size_t after = 12 * 120;  // the first sample of block 15 in the damaged file
