@@ -11,3 +11,5 @@ if(TARGET icocal_device)
   target_compile_definitions(bench_device
     PRIVATE ICOCAL_BENCH_PROFILE_DIR="${PROJECT_SOURCE_DIR}/assets/profiles")
 endif()
+add_executable(bench_cwa bench_cwa.cpp)
+target_link_libraries(bench_cwa PRIVATE icocal_core benchmark::benchmark icocal_warnings)
