@@ -2,6 +2,7 @@
 // or as fast as possible. Device identity and units come from the `# key: value` header
 // comments that `record` writes (device/recorder.hpp); without them the units are unknown.
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <optional>
 #include <thread>
@@ -49,7 +50,8 @@ class ReplaySource final : public ImuSource {
     using Clock = std::chrono::steady_clock;
     const double speed = options_.replay_speed;
     const bool paced = speed > 0.0;
-    const bool has_time = reader_->layout().time_column >= 0;
+    const bool has_time = reader_->csv() == nullptr || reader_->layout().time_column >= 0 ||
+                          std::isfinite(reader_->layout().row_rate_hz);
     const double row_dt = 1.0 / (info_.rate_hz > 0.0 ? info_.rate_hz : 100.0);
     const auto started = Clock::now();
     std::optional<double> first_t;

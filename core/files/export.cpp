@@ -241,7 +241,7 @@ Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& cal, Rec
   };
 
   OutputBuffer out(fd);
-  const bool with_temperature = input.layout().temperature_column >= 0;
+  const bool with_temperature = input.info().has_temperature;
   {
     const std::string_view header = with_temperature ? "t,x,y,z,temperature\n" : "t,x,y,z\n";
     char* p = out.cursor();

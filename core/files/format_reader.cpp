@@ -1,7 +1,14 @@
 #include "core/files/format_reader.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
+
+#include "core/files/recording.hpp"
 
 namespace icocal {
 
@@ -52,6 +59,93 @@ void FormatReader::noteTemperature(float celsius) {
     counts_.temperature_min = celsius;
   if (std::isnan(counts_.temperature_max) || celsius > counts_.temperature_max)
     counts_.temperature_max = celsius;
+}
+
+std::string_view toString(TimeUnit u) {
+  switch (u) {
+    case TimeUnit::kAuto:
+      return "auto";
+    case TimeUnit::kSeconds:
+      return "s";
+    case TimeUnit::kMilliseconds:
+      return "ms";
+    case TimeUnit::kMicroseconds:
+      return "us";
+    case TimeUnit::kNanoseconds:
+      return "ns";
+  }
+  return "s";
+}
+
+std::optional<TimeUnit> parseTimeUnit(std::string_view text) {
+  if (text == "auto") return TimeUnit::kAuto;
+  if (text == "s" || text == "sec" || text == "seconds") return TimeUnit::kSeconds;
+  if (text == "ms" || text == "milliseconds") return TimeUnit::kMilliseconds;
+  if (text == "us" || text == "\xC2\xB5s" || text == "\xCE\xBCs" || text == "microseconds")
+    return TimeUnit::kMicroseconds;
+  if (text == "ns" || text == "nanoseconds") return TimeUnit::kNanoseconds;
+  return std::nullopt;
+}
+
+namespace {
+
+// A format recognised by its first bytes whose reader is not in this build.
+Error notReadableYet(const std::string& path, RecordingFormat format) {
+  const char* what = format == RecordingFormat::kCwa    ? "an Axivity .cwa file"
+                     : format == RecordingFormat::kGt3x ? "an ActiGraph .gt3x file"
+                                                        : "a GENEActiv .bin file";
+  return Error{path + " is " + what + " (recognised by its first bytes), but this build cannot " +
+               "read " + std::string(toString(format)) + " files yet; convert it to CSV " +
+               "(t,x,y,z) with the device's own software"};
+}
+
+}  // namespace
+
+Result<std::unique_ptr<FormatReader>> openFormatReader(const std::string& path,
+                                                       const ReaderOptions& options) {
+  RecordingFormat format = RecordingFormat::kCsv;
+  if (path != "-") {
+    // The first bytes decide; the reader then opens the file itself.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return Error{"cannot open recording " + path + ": " + std::strerror(errno)};
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
+      ::close(fd);
+      return Error{path + " is a directory, not a recording"};
+    }
+    unsigned char first[64];
+    std::size_t got = 0;
+    while (got < sizeof first) {
+      const ssize_t n = ::read(fd, first + got, sizeof first - got);
+      if (n > 0) {
+        got += std::size_t(n);
+        continue;
+      }
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) {
+        const int err = errno;
+        ::close(fd);
+        return Error{"cannot read recording " + path + ": " + std::strerror(err)};
+      }
+      break;
+    }
+    ::close(fd);
+    format = detectRecordingFormat(std::span<const unsigned char>(first, got));
+  }
+  switch (format) {
+    case RecordingFormat::kCsv: {
+      auto csv = CsvReader::open(path, options);
+      if (!csv) return csv.error();
+      return std::unique_ptr<FormatReader>(std::move(csv).value());
+    }
+    case RecordingFormat::kCwa:
+      return notReadableYet(path, format);
+    case RecordingFormat::kGt3x:
+      return notReadableYet(path, format);
+    case RecordingFormat::kGeneActivBin:
+      return notReadableYet(path, format);
+  }
+  return notReadableYet(path, format);
 }
 
 }  // namespace icocal

@@ -120,9 +120,23 @@ class FormatReader {
   std::optional<Error> read_error_;
 };
 
+/// The unit of a CSV file's time column.
+enum class TimeUnit { kAuto, kSeconds, kMilliseconds, kMicroseconds, kNanoseconds };
+
+/// "s", "ms", "us" or "ns" (kAuto: "auto").
+std::string_view toString(TimeUnit u);
+/// Parses "s", "ms", "us" (or "µs"), "ns" or "auto"; nullopt otherwise.
+std::optional<TimeUnit> parseTimeUnit(std::string_view text);
+
 /// Options shared by the readers; each ignores what does not apply to its format.
 struct ReaderOptions {
   bool keep_gyroscope = false;  ///< AX6: fill FormatReader::gyro
+  /// CSV/text without a time column: t = row / rate_hz. NaN: the file's `# rate_hz:` header
+  /// comment if it has one, else t = row index (a command then asks for --rate).
+  double rate_hz = NAN;
+  /// CSV/text: the unit of the time column. kAuto: from the column name (`t_ms`, `time [us]`),
+  /// else from the values (RecordingLayout::time_note says what was assumed).
+  TimeUnit time_unit = TimeUnit::kAuto;
 };
 
 /// Opens `path` ("-" is standard input, always text) with the reader its first bytes call

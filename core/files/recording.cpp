@@ -46,13 +46,13 @@ const char* trimBlanksBack(const char* first, const char* last) {
 class FieldCursor {
  public:
   FieldCursor(const char* first, const char* last, char delimiter)
-      : p_(first), last_(last), comma_(delimiter == ',') {}
+      : p_(first), last_(last), delimiter_(delimiter), comma_(delimiter != ' ') {}
 
   // Next field into [f, l); false when the line has no more fields.
   bool next(const char*& f, const char*& l) {
     if (comma_) {
       if (done_) return false;
-      const char* stop = static_cast<const char*>(std::memchr(p_, ',', size_t(last_ - p_)));
+      const char* stop = static_cast<const char*>(std::memchr(p_, delimiter_, size_t(last_ - p_)));
       if (stop == nullptr) {
         stop = last_;
         done_ = true;
@@ -81,6 +81,7 @@ class FieldCursor {
  private:
   const char* p_;
   const char* last_;
+  char delimiter_;
   bool comma_;
   bool done_ = false;
 };
@@ -123,6 +124,15 @@ ColumnRole roleOfColumn(const std::string& name) {
       {"timestamp", kTime},
       {"t_s", kTime},
       {"time_s", kTime},
+      {"t_ms", kTime},
+      {"time_ms", kTime},
+      {"timestamp_ms", kTime},
+      {"t_us", kTime},
+      {"time_us", kTime},
+      {"timestamp_us", kTime},
+      {"t_ns", kTime},
+      {"time_ns", kTime},
+      {"timestamp_ns", kTime},
       {"x", kAxisX},
       {"ax", kAxisX},
       {"acc_x", kAxisX},
@@ -146,6 +156,55 @@ ColumnRole roleOfColumn(const std::string& name) {
   return kIgnored;
 }
 
+// The unit a time column's name gives: a suffix `_ms`, `_us`, `_ns`, `_s`, or a bracketed unit
+// (`time [ms]`, `t(us)`); kAuto when it gives none.
+TimeUnit unitOfTimeName(std::string_view raw) {
+  std::string s;
+  for (char c : raw) s += (c >= 'A' && c <= 'Z') ? char(c - 'A' + 'a') : c;
+  const auto open = s.find_first_of("[(");
+  std::string unit;
+  if (open != std::string::npos) {
+    const auto close = s.find_first_of("])", open);
+    unit = s.substr(open + 1, close == std::string::npos ? std::string::npos : close - open - 1);
+  } else {
+    const auto underscore = s.rfind('_');
+    if (underscore != std::string::npos) unit = s.substr(underscore + 1);
+  }
+  while (!unit.empty() && isBlank(unit.back())) unit.pop_back();
+  while (!unit.empty() && isBlank(unit.front())) unit.erase(0, 1);
+  const auto u = parseTimeUnit(unit);
+  return u ? *u : TimeUnit::kAuto;
+}
+
+double secondsPer(TimeUnit u) {
+  switch (u) {
+    case TimeUnit::kMilliseconds:
+      return 1e-3;
+    case TimeUnit::kMicroseconds:
+      return 1e-6;
+    case TimeUnit::kNanoseconds:
+      return 1e-9;
+    default:
+      return 1.0;
+  }
+}
+
+// A number written with a decimal comma: optional sign, digits, one comma, digits.
+bool looksLikeDecimalComma(const char* f, const char* l) {
+  if (f < l && (*f == '-' || *f == '+')) ++f;
+  const char* comma = static_cast<const char*>(std::memchr(f, ',', std::size_t(l - f)));
+  if (comma == nullptr || comma == f || comma + 1 == l) return false;
+  for (const char* p = f; p < l; ++p)
+    if (p != comma && !(*p >= '0' && *p <= '9')) return false;
+  return true;
+}
+
+std::string decimalCommaMessage(const std::string& where, const char* f, const char* l) {
+  return where + " writes numbers with a decimal comma (" + quoteField(f, l) +
+         "); icocal reads only decimal points. Export the file with '.' as the decimal "
+         "separator (e.g. a spreadsheet set to an English locale), or replace the commas";
+}
+
 }  // namespace
 
 std::string RecordingLayout::describe() const {
@@ -159,47 +218,18 @@ std::string RecordingLayout::describe() const {
   } else {
     s = time_column < 0 ? "no header, columns x y z" : "no header, columns t x y z";
   }
-  s += delimiter == ',' ? " (comma-separated" : " (whitespace-separated";
-  if (time_column < 0) s += "; t = row index";
+  s += delimiter == ','   ? " (comma-separated"
+       : delimiter == ';' ? " (semicolon-separated"
+                          : " (whitespace-separated";
+  if (!time_note.empty()) s += "; " + time_note;
   return s + ")";
 }
 
-RecordingReader::RecordingReader(RecordingReader&& o) noexcept {
-  *this = std::move(o);
-}
-
-RecordingReader& RecordingReader::operator=(RecordingReader&& o) noexcept {
-  if (this == &o) return *this;
-  if (owns_fd_ && fd_ >= 0) ::close(fd_);
-  path_ = std::move(o.path_);
-  fd_ = o.fd_;
-  owns_fd_ = o.owns_fd_;
-  o.fd_ = -1;
-  o.owns_fd_ = false;
-  buffer_ = std::move(o.buffer_);
-  begin_ = o.begin_;
-  end_ = o.end_;
-  eof_ = o.eof_;
-  layout_ = std::move(o.layout_);
-  column_roles_ = std::move(o.column_roles_);
-  line_number_ = o.line_number_;
-  data_rows_ = o.data_rows_;
-  samples_ = o.samples_;
-  malformed_count_ = o.malformed_count_;
-  malformed_ = std::move(o.malformed_);
-  bytes_consumed_ = o.bytes_consumed_;
-  total_bytes_ = o.total_bytes_;
-  last_line_unterminated_ = o.last_line_unterminated_;
-  line_overlong_ = o.line_overlong_;
-  read_error_ = std::move(o.read_error_);
-  return *this;
-}
-
-RecordingReader::~RecordingReader() {
+CsvReader::~CsvReader() {
   if (owns_fd_ && fd_ >= 0) ::close(fd_);
 }
 
-bool RecordingReader::fill() {
+bool CsvReader::fill() {
   if (begin_ > 0) {
     std::memmove(buffer_.get(), buffer_.get() + begin_, end_ - begin_);
     end_ -= begin_;
@@ -224,7 +254,7 @@ bool RecordingReader::fill() {
   return true;
 }
 
-bool RecordingReader::nextLine(const char*& first, const char*& last) {
+bool CsvReader::nextLine(const char*& first, const char*& last) {
   for (;;) {
     const char* base = buffer_.get();
     const void* nl = std::memchr(base + begin_, '\n', end_ - begin_);
@@ -233,6 +263,7 @@ bool RecordingReader::nextLine(const char*& first, const char*& last) {
       first = base + begin_;
       last = base + stop;
       const std::size_t next_begin = nl ? stop + 1 : stop;
+      line_offset_ = bytes_consumed_;
       bytes_consumed_ += next_begin - begin_;
       begin_ = next_begin;
       ++line_number_;
@@ -259,6 +290,7 @@ bool RecordingReader::nextLine(const char*& first, const char*& last) {
       return false;
     }
     if (begin_ == 0 && end_ == kBufferBytes) {  // no line end in a full buffer: discard it
+      if (!line_overlong_) line_offset_ = bytes_consumed_;
       bytes_consumed_ += end_;
       end_ = 0;
       line_overlong_ = true;
@@ -267,16 +299,17 @@ bool RecordingReader::nextLine(const char*& first, const char*& last) {
   }
 }
 
-void RecordingReader::addMalformed(std::string reason) {
+void CsvReader::addMalformed(std::string reason) {
   ++malformed_count_;
+  addDamaged(DamagedBlock{line_offset_, line_number_ - 1, reason});
   if (malformed_.size() < kKeptMalformedRows)
     malformed_.push_back(MalformedRow{line_number_, std::move(reason)});
 }
 
-bool RecordingReader::parseRow(const char* first, const char* last, Sample& s,
-                               std::string& reason) {
+bool CsvReader::parseRow(const char* first, const char* last, Sample& s, std::string& reason) {
   FieldCursor cursor(first, last, layout_.delimiter);
-  double values[7] = {0.0, double(data_rows_ - 1), 0.0, 0.0, 0.0, NAN, 0.0};  // by ColumnRole
+  double values[7] = {0.0, double(data_rows_ - 1) * row_dt_, 0.0, 0.0, 0.0, NAN,
+                      0.0};  // by ColumnRole
   std::uint32_t flags = 0;
   const std::size_t needed = column_roles_.size();
   const char *f, *l;
@@ -307,6 +340,7 @@ bool RecordingReader::parseRow(const char* first, const char* last, Sample& s,
     double v;
     if (!parseDouble(f, l, v)) {
       reason = "field '" + fieldName() + "' is not a number: " + quoteField(f, l);
+      if (looksLikeDecimalComma(f, l)) reason += " (a decimal comma: use a decimal point)";
       return false;
     }
     if (!std::isfinite(v) && !(role == kTemperature && std::isnan(v))) {
@@ -324,32 +358,191 @@ bool RecordingReader::parseRow(const char* first, const char* last, Sample& s,
       return false;
     }
   }
-  s.t = values[kTime];
+  s.t = layout_.time_column >= 0 ? values[kTime] * layout_.time_scale : values[kTime];
   s.axes = {values[kAxisX], values[kAxisY], values[kAxisZ]};
   s.temperature = static_cast<float>(values[kTemperature]);
   s.flags = flags;
   return true;
 }
 
-bool RecordingReader::next(Sample& s) {
+bool CsvReader::readBlock(std::vector<Sample>& out) {
+  out.resize(kBlockSamples);
+  block_lines_.resize(kBlockSamples);
+  std::size_t n = 0;
   const char *first, *last;
   std::string reason;
-  while (nextLine(first, last)) {
+  const bool with_temperature = layout_.temperature_column >= 0;
+  const bool with_flags = layout_.flags_column >= 0;
+  while (n < kBlockSamples && nextLine(first, last)) {
     const char* p = skipBlanks(first, last);
     if (p == last || *p == '#') continue;
     ++data_rows_;
-    if (parseRow(p, last, s, reason)) {
-      ++samples_;
-      return true;
+    Sample& s = out[n];
+    if (!parseRow(p, last, s, reason)) {
+      addMalformed(std::move(reason));
+      continue;
     }
-    addMalformed(std::move(reason));
+    if (with_temperature) noteTemperature(s.temperature);
+    if (with_flags && s.afterGap())
+      addGap(TimeGap{previous_t_, s.t, "gap flagged in the recording"});
+    previous_t_ = s.t;
+    block_lines_[n] = line_number_;
+    ++n;
   }
-  return false;
+  out.resize(n);
+  block_lines_.resize(n);
+  counts_.samples += n;
+  counts_.bytes_read = bytes_consumed_;
+  counts_.truncated_tail = last_line_unterminated_;
+  return n > 0;
 }
 
-Result<RecordingReader> RecordingReader::open(const std::string& path) {
-  RecordingReader r;
+void CsvReader::readHeaderComment(const char* first, const char* last) {
+  // `# key: value`, as device/recorder.cpp writes them.
+  std::string_view body(first, std::size_t(last - first));
+  body.remove_prefix(1);  // '#'
+  while (!body.empty() && isBlank(body.front())) body.remove_prefix(1);
+  while (!body.empty() && (isBlank(body.back()) || body.back() == '\r')) body.remove_suffix(1);
+  if (body == "icocal recording") {
+    info_.metadata.emplace_back("icocal recording", "");
+    return;
+  }
+  const auto colon = body.find(':');
+  if (colon == std::string_view::npos || colon == 0) return;
+  std::string_view key = body.substr(0, colon), value = body.substr(colon + 1);
+  while (!key.empty() && isBlank(key.back())) key.remove_suffix(1);
+  while (!value.empty() && isBlank(value.front())) value.remove_prefix(1);
+  if (key.find_first_of(" \t") != std::string_view::npos) return;  // prose, not a key
+  if (info_.metadata.size() < 64) info_.metadata.emplace_back(std::string(key), std::string(value));
+  double number = 0.0;
+  const auto number_of = [&](std::string_view v) {
+    const char* f = v.data();
+    const char* l = v.data() + v.size();
+    return parseDouble(f, trimBlanksBack(f, l), number);
+  };
+  if (key == "device") {
+    info_.device = std::string(value);
+  } else if (key == "serial") {
+    info_.serial = std::string(value);
+  } else if (key == "sensitivity_per_g") {
+    if (number_of(value) && number > 0.0 && std::isfinite(number)) info_.units.sensitivity = number;
+  } else if (key == "range_g") {
+    if (number_of(value) && number > 0.0) info_.units.range_g = number, info_.range_g = number;
+  } else if (key == "rate_hz") {
+    if (number_of(value) && number > 0.0 && std::isfinite(number)) info_.rate_hz = number;
+  } else if (key == "zero") {
+    Vec3 zero;
+    std::size_t k = 0;
+    while (k < 3) {
+      const auto comma = value.find(',');
+      if (!number_of(value.substr(0, comma)) || !std::isfinite(number)) break;
+      zero[Eigen::Index(k++)] = number;
+      if (comma == std::string_view::npos) break;
+      value.remove_prefix(comma + 1);
+      while (!value.empty() && isBlank(value.front())) value.remove_prefix(1);
+    }
+    if (k == 3) info_.units.zero = zero;
+  }
+}
+
+Status CsvReader::decideTime(const ReaderOptions& options, const std::string& where) {
+  RecordingLayout& lay = layout_;
+  if (lay.time_column < 0) {
+    const double rate = std::isfinite(options.rate_hz) ? options.rate_hz : info_.rate_hz;
+    if (std::isfinite(rate) && rate > 0.0) {
+      lay.row_rate_hz = rate;
+      row_dt_ = 1.0 / rate;
+      char text[96];
+      std::snprintf(text, sizeof text, "no time column: t = row / %g Hz%s", rate,
+                    std::isfinite(options.rate_hz) ? " (--rate)" : " (# rate_hz header)");
+      lay.time_note = text;
+    } else {
+      lay.time_note = "no time column: t = row index (give --rate HZ)";
+    }
+    return Ok{};
+  }
+  if (options.time_unit != TimeUnit::kAuto) {
+    lay.time_scale = secondsPer(options.time_unit);
+    lay.time_note = "t in " + std::string(toString(options.time_unit)) + " (--time-unit)";
+    return Ok{};
+  }
+  const std::string raw_name = lay.has_header ? lay.raw_time_name : std::string();
+  const TimeUnit named = unitOfTimeName(raw_name);
+  if (named != TimeUnit::kAuto) {
+    lay.time_scale = secondsPer(named);
+    lay.time_note = "t in " + std::string(toString(named)) + " (column name)";
+    return Ok{};
+  }
+  // From the values: the first data rows in the buffer (never more than it holds).
+  std::vector<double> times;
+  {
+    const char* p = buffer_.get() + begin_;
+    const char* end = buffer_.get() + end_;
+    while (p < end && times.size() < 257) {
+      const char* nl = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
+      const char* line_end = nl ? nl : end;
+      const char* q = skipBlanks(p, line_end);
+      if (q < line_end && *q != '#') {
+        FieldCursor cursor(q, line_end, lay.delimiter);
+        const char *f = nullptr, *l = nullptr;
+        bool got = false;
+        for (int i = 0; i <= lay.time_column; ++i) got = cursor.next(f, l);
+        if (got) {
+          l = trimBlanksBack(f, l);
+          if (l > f && l[-1] == '\r') --l;
+          double v;
+          if (parseDouble(f, l, v) && std::isfinite(v)) times.push_back(v);
+        }
+      }
+      if (!nl) break;
+      p = nl + 1;
+    }
+  }
+  (void)where;
+  TimeUnit unit = TimeUnit::kSeconds;
+  std::string why;
+  char text[160];
+  if (!times.empty() && std::fabs(times.front()) >= 1e11) {
+    // Unix time: 1e9–1e10 in s (2001–2286); ms, µs and ns are 1e3, 1e6, 1e9 times larger.
+    const double t0 = std::fabs(times.front());
+    unit = t0 < 1e14   ? TimeUnit::kMilliseconds
+           : t0 < 1e17 ? TimeUnit::kMicroseconds
+                       : TimeUnit::kNanoseconds;
+    std::snprintf(text, sizeof text, "first time %.6g is Unix time in %s", times.front(),
+                  std::string(toString(unit)).c_str());
+    why = text;
+  } else if (times.size() >= 3) {
+    std::vector<double> steps;
+    for (std::size_t i = 1; i < times.size(); ++i)
+      if (times[i] > times[i - 1]) steps.push_back(times[i] - times[i - 1]);
+    if (!steps.empty()) {
+      std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2),
+                       steps.end());
+      const double step = steps[steps.size() / 2];
+      // The first unit in which the rate is at least 1 Hz (a step of at most 1 unit-second).
+      unit = step <= 1.0   ? TimeUnit::kSeconds
+             : step <= 1e3 ? TimeUnit::kMilliseconds
+             : step <= 1e6 ? TimeUnit::kMicroseconds
+                           : TimeUnit::kNanoseconds;
+      if (unit != TimeUnit::kSeconds) {
+        std::snprintf(text, sizeof text, "median step %g, %.4g Hz", step,
+                      1.0 / (step * secondsPer(unit)));
+        why = text;
+      }
+    }
+  }
+  lay.time_scale = secondsPer(unit);
+  lay.time_note = "t in " + std::string(toString(unit));
+  if (!why.empty()) lay.time_note += " (detected: " + why + "; --time-unit to override)";
+  return Ok{};
+}
+
+Result<std::unique_ptr<CsvReader>> CsvReader::open(const std::string& path,
+                                                   const ReaderOptions& options) {
+  std::unique_ptr<CsvReader> owner(new CsvReader());
+  CsvReader& r = *owner;
   r.path_ = path;
+  r.info_.format = RecordingFormat::kCsv;
   if (path == "-") {
     r.fd_ = STDIN_FILENO;
     r.owns_fd_ = false;
@@ -360,12 +553,13 @@ Result<RecordingReader> RecordingReader::open(const std::string& path) {
     struct stat st {};
     if (::fstat(r.fd_, &st) == 0) {
       if (S_ISDIR(st.st_mode)) return Error{path + " is a directory, not a recording"};
-      if (S_ISREG(st.st_mode)) r.total_bytes_ = std::uint64_t(st.st_size);
+      if (S_ISREG(st.st_mode)) r.counts_.total_bytes = std::uint64_t(st.st_size);
     }
   }
   r.buffer_.reset(new char[kBufferBytes]);
 
-  // The first line that is neither blank nor a comment decides the layout.
+  // The first line that is neither blank nor a comment decides the layout; the `# key: value`
+  // comments before it are the file's metadata.
   const char *first = nullptr, *last = nullptr;
   std::size_t line_begin = 0;
   std::uint64_t bytes_before = 0;
@@ -383,7 +577,11 @@ Result<RecordingReader> RecordingReader::open(const std::string& path) {
     line_begin = std::size_t(first - r.buffer_.get());
     bytes_before = r.bytes_consumed_ - (r.begin_ - line_begin);
     const char* p = skipBlanks(first, last);
-    if (p == last || *p == '#') continue;
+    if (p == last) continue;
+    if (*p == '#') {
+      r.readHeaderComment(p, last);
+      continue;
+    }
     first = p;
     found = true;
     break;
@@ -398,8 +596,34 @@ Result<RecordingReader> RecordingReader::open(const std::string& path) {
   }
 
   RecordingLayout& lay = r.layout_;
-  lay.delimiter = std::memchr(first, ',', std::size_t(last - first)) ? ',' : ' ';
+  const std::string where = path + " line " + std::to_string(r.line_number_);
+  const std::size_t first_length = std::size_t(last - first);
+  if (std::memchr(first, ';', first_length)) {
+    lay.delimiter = ';';
+  } else if (std::memchr(first, ',', first_length)) {
+    lay.delimiter = ',';
+    // `1 2,5 3` or `1<TAB>2,5<TAB>3`: whitespace-separated numbers with decimal commas.
+    FieldCursor blanks(first, last, ' ');
+    const char *f, *l;
+    std::size_t fields = 0, decimal_commas = 0, numbers = 0;
+    const char *comma_f = nullptr, *comma_l = nullptr;
+    double v;
+    while (blanks.next(f, l)) {
+      ++fields;
+      if (looksLikeDecimalComma(f, l)) {
+        if (!comma_f) comma_f = f, comma_l = l;
+        ++decimal_commas;
+      } else if (parseDouble(f, l, v)) {
+        ++numbers;
+      }
+    }
+    if (fields >= 3 && decimal_commas > 0 && decimal_commas + numbers == fields)
+      return Error{decimalCommaMessage(where, comma_f, comma_l)};
+  } else {
+    lay.delimiter = ' ';
+  }
   std::vector<std::string> fields;
+  std::vector<std::string> raw_fields;
   bool all_numbers = true;
   {
     FieldCursor cursor(first, last, lay.delimiter);
@@ -407,12 +631,15 @@ Result<RecordingReader> RecordingReader::open(const std::string& path) {
     double v;
     while (cursor.next(f, l)) {
       fields.emplace_back(f, l);
-      if (!parseDouble(f, l, v)) all_numbers = false;
+      if (!parseDouble(f, l, v)) {
+        all_numbers = false;
+        if (lay.delimiter != ',' && looksLikeDecimalComma(f, l))
+          return Error{decimalCommaMessage(where, f, l)};
+      }
     }
   }
   lay.columns = fields.size();
   std::vector<signed char> roles(fields.size(), kIgnored);
-  const std::string where = path + " line " + std::to_string(r.line_number_);
   if (all_numbers) {
     // No header: t x y z (extra columns ignored) or x y z.
     if (fields.size() < 3)
@@ -441,7 +668,7 @@ Result<RecordingReader> RecordingReader::open(const std::string& path) {
                        std::to_string(i + 1) + " both give " + kRoleNames[role] +
                        "; keep one of them"};
       roles[i] = role;
-      if (role == kTime) lay.time_column = int(i);
+      if (role == kTime) lay.time_column = int(i), lay.raw_time_name = fields[i];
       if (role >= kAxisX && role <= kAxisZ) lay.axis_columns[role - kAxisX] = int(i);
       if (role == kTemperature) lay.temperature_column = int(i);
       if (role == kFlags) lay.flags_column = int(i);
@@ -455,6 +682,26 @@ Result<RecordingReader> RecordingReader::open(const std::string& path) {
       return Error{where + " is a header without x, y and z columns (found " + names +
                    "); name the columns t,x,y,z (or ax,ay,az), or give rows of numbers only"};
     }
+    // A semicolon file's first data row tells whether its numbers have decimal commas.
+    if (lay.delimiter == ';') {
+      const char* p = r.buffer_.get() + r.begin_;
+      const char* end = r.buffer_.get() + r.end_;
+      while (p < end) {
+        const char* nl = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
+        const char* line_end = nl ? nl : end;
+        const char* q = skipBlanks(p, line_end);
+        if (q < line_end && *q != '#') {
+          FieldCursor cursor(q, line_end, ';');
+          const char *f, *l;
+          while (cursor.next(f, l))
+            if (looksLikeDecimalComma(f, l))
+              return Error{decimalCommaMessage(path + " (first data row)", f, l)};
+          break;
+        }
+        if (!nl) break;
+        p = nl + 1;
+      }
+    }
   }
   // Roles up to the last column used; later columns are never parsed.
   std::size_t used = 0;
@@ -462,7 +709,85 @@ Result<RecordingReader> RecordingReader::open(const std::string& path) {
     if (roles[i] != kIgnored) used = i + 1;
   roles.resize(used);
   r.column_roles_ = std::move(roles);
-  return r;
+  if (auto st = r.decideTime(options, where); !st) return st.error();
+
+  r.info_.has_temperature = lay.temperature_column >= 0;
+  r.info_.unix_time = false;
+  r.info_.description = lay.describe();
+  r.counts_.bytes_read = r.bytes_consumed_;
+  return owner;
+}
+
+RecordingReader::RecordingReader(std::unique_ptr<FormatReader> reader, std::string path)
+    : reader_(std::move(reader)), path_(std::move(path)) {
+  csv_ = dynamic_cast<const CsvReader*>(reader_.get());
+}
+
+RecordingReader::~RecordingReader() = default;
+
+Result<RecordingReader> RecordingReader::open(const std::string& path,
+                                              const ReaderOptions& options) {
+  auto reader = openFormatReader(path, options);
+  if (!reader) return reader.error();
+  return RecordingReader(std::move(reader).value(), path);
+}
+
+bool RecordingReader::refill(Sample& s) {
+  last_line_ = line();
+  pos_ = 0;
+  if (!reader_->readBlock(block_) || block_.empty()) {
+    block_.clear();
+    return false;
+  }
+  s = block_[pos_++];
+  ++samples_;
+  return true;
+}
+
+bool RecordingReader::nextBlock(std::vector<Sample>& out) {
+  if (pos_ >= block_.size()) {
+    last_line_ = line();
+    pos_ = 0;
+    block_.clear();
+    if (!reader_->readBlock(block_) || block_.empty()) {
+      block_.clear();
+      return false;
+    }
+  }
+  if (pos_ == 0) {
+    out.swap(block_);
+  } else {
+    out.assign(block_.begin() + std::ptrdiff_t(pos_), block_.end());
+  }
+  samples_ += out.size();
+  block_.clear();
+  pos_ = 0;
+  if (csv_ && !csv_->blockLines().empty()) last_line_ = csv_->blockLines().back();
+  return true;
+}
+
+std::size_t RecordingReader::line() const {
+  if (!csv_) return samples_;
+  if (pos_ > 0 && pos_ <= csv_->blockLines().size()) return csv_->blockLines()[pos_ - 1];
+  return last_line_;
+}
+
+std::size_t RecordingReader::malformedCount() const {
+  return csv_ ? csv_->malformedCount() : std::size_t(counts().damaged_blocks);
+}
+
+const std::vector<MalformedRow>& RecordingReader::malformedRows() const {
+  static const std::vector<MalformedRow> kNone;
+  return csv_ ? csv_->malformedRows() : kNone;
+}
+
+bool RecordingReader::lastLineUnterminated() const {
+  return csv_ ? csv_->lastLineUnterminated() : counts().truncated_tail;
+}
+
+const RecordingLayout& RecordingReader::layout() const {
+  static const RecordingLayout kNone;
+  return csv_ ? csv_->layout() : kNone;
 }
 
 }  // namespace icocal

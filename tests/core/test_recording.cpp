@@ -358,5 +358,176 @@ TEST(Recording, ReaderMovesWithItsState) {
   EXPECT_FALSE(moved.next(s));
 }
 
+TEST(Recording, FacadeReportsInfoAndCountsOfTheCsvReader) {
+  const auto path =
+      writeFile("facade.csv", "t,x,y,z,temp\n0,1,2,3,20.5\n0.01,4,5,6,21.25\nbad\n0.02,7,8,9,\n");
+  auto r = RecordingReader::open(path);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_NE(r->csv(), nullptr);
+  EXPECT_EQ(r->info().format, RecordingFormat::kCsv);
+  EXPECT_TRUE(r->info().has_temperature);
+  EXPECT_NE(r->describe().find("header t,x,y,z,temp"), std::string::npos) << r->describe();
+  const auto all = readAll(*r);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(r->counts().samples, 3u);
+  EXPECT_EQ(r->counts().damaged_blocks, 1u);  // the malformed row
+  ASSERT_EQ(r->counts().damaged.size(), 1u);
+  EXPECT_EQ(r->counts().damaged[0].index, 3u);  // line 4, 0-based
+  EXPECT_EQ(r->counts().damaged[0].offset,
+            std::string("t,x,y,z,temp\n0,1,2,3,20.5\n0.01,4,5,6,21.25\n").size());
+  EXPECT_FLOAT_EQ(r->counts().temperature_min, 20.5f);
+  EXPECT_FLOAT_EQ(r->counts().temperature_max, 21.25f);
+  EXPECT_EQ(r->counts().bytes_read, r->counts().total_bytes);
+}
+
+TEST(Recording, LineNumbersFollowEachSampleAcrossBlocks) {
+  // More rows than one block, with a comment and a malformed row inside the second block.
+  std::string text = "t,x,y,z\n";
+  const std::size_t rows = CsvReader::kBlockSamples + 100;
+  for (std::size_t i = 0; i < rows; ++i) {
+    if (i == CsvReader::kBlockSamples + 10) text += "# a comment\nnot,a,row,here\n";
+    text += std::to_string(i) + ",1,2,3\n";
+  }
+  auto r = RecordingReader::open(writeFile("blocks.csv", text));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  Sample s;
+  std::size_t i = 0;
+  while (r->next(s)) {
+    ASSERT_EQ(s.t, double(i));
+    const std::size_t expected_line = i + 2 + (i >= CsvReader::kBlockSamples + 10 ? 2 : 0);
+    ASSERT_EQ(r->line(), expected_line) << i;
+    ++i;
+  }
+  EXPECT_EQ(i, rows);
+  EXPECT_EQ(r->malformedCount(), 1u);
+}
+
+TEST(Recording, RecognisedFormatWithoutItsReaderIsRefusedByName) {
+  // A .cwa header ("MD", packet length 1020) cut short after 8 bytes, under a .csv name: the
+  // content decides, and the refusal names the file and the format.
+  const std::string bytes("MD\xFC\x03\x00\x00\x00\x00", 8);
+  const auto path = writeFile("looks_like.csv", bytes);
+  auto r = RecordingReader::open(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find(path), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("cwa"), std::string::npos) << r.error().message;
+}
+
+TEST(Recording, NoTimeColumnTakesTheRate) {
+  const auto path = writeFile("xyz_rate.csv", "x,y,z\n1,2,3\n4,5,6\nbad\n7,8,9\n");
+  ReaderOptions options;
+  options.rate_hz = 100.0;
+  auto r = RecordingReader::open(path, options);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_DOUBLE_EQ(r->layout().row_rate_hz, 100.0);
+  EXPECT_NE(r->describe().find("t = row / 100 Hz (--rate)"), std::string::npos) << r->describe();
+  const auto all = readAll(*r);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_DOUBLE_EQ(all[1].t, 0.01);
+  EXPECT_DOUBLE_EQ(all[2].t, 0.03);  // the malformed row keeps its place in time
+
+  auto plain = RecordingReader::open(writeFile("xyz.csv", "x,y,z\n1,2,3\n4,5,6\n"));
+  ASSERT_TRUE(plain.ok());
+  EXPECT_NE(plain->describe().find("give --rate HZ"), std::string::npos) << plain->describe();
+}
+
+TEST(Recording, TimeUnitsFromTheNameTheValuesOrTheOption) {
+  struct Case {
+    const char* name;
+    std::string text;
+    TimeUnit option;
+    double second_t;  // expected t of the second row, s
+    const char* note;
+  };
+  const Case cases[] = {
+      {"named_ms.csv", "t_ms,x,y,z\n0,1,2,3\n10,1,2,3\n20,1,2,3\n", TimeUnit::kAuto, 0.01,
+       "t in ms (column name)"},
+      {"bracket_us.csv", "time [us],x,y,z\n0,1,2,3\n10000,1,2,3\n", TimeUnit::kAuto, 0.01,
+       "t in us (column name)"},
+      {"steps_ms.csv", "t,x,y,z\n0,1,2,3\n10,1,2,3\n20,1,2,3\n30,1,2,3\n", TimeUnit::kAuto, 0.01,
+       "t in ms (detected"},
+      {"steps_ns.txt", "0 1 2 3\n10000000 1 2 3\n20000000 1 2 3\n", TimeUnit::kAuto, 0.01,
+       "t in ns (detected"},
+      {"unix_ms.csv",
+       "t,x,y,z\n1700000000000,1,2,3\n1700000000010,1,2,3\n1700000000020,1,2,3\n",
+       TimeUnit::kAuto, 1700000000.01, "Unix time in ms"},
+      {"seconds.csv", "t,x,y,z\n0,1,2,3\n0.01,1,2,3\n0.02,1,2,3\n", TimeUnit::kAuto, 0.01,
+       "t in s"},
+      {"forced.csv", "t,x,y,z\n0,1,2,3\n10,1,2,3\n20,1,2,3\n", TimeUnit::kSeconds, 10.0,
+       "t in s (--time-unit)"},
+  };
+  for (const Case& c : cases) {
+    ReaderOptions options;
+    options.time_unit = c.option;
+    auto r = RecordingReader::open(writeFile(c.name, c.text), options);
+    ASSERT_TRUE(r.ok()) << c.name << ": " << r.error().message;
+    EXPECT_NE(r->describe().find(c.note), std::string::npos) << c.name << ": " << r->describe();
+    const auto all = readAll(*r);
+    ASSERT_GE(all.size(), 2u) << c.name;
+    EXPECT_NEAR(all[1].t, c.second_t, 1e-9 * std::max(1.0, c.second_t)) << c.name;
+  }
+}
+
+TEST(Recording, HeaderCommentsGiveTheUnitsAndFlagsAreRead) {
+  const auto path = writeFile("own.csv",
+                              "# icocal recording\n"
+                              "# device: icocal reference μ-IMU\n"
+                              "# serial: SN0001\n"
+                              "# units: counts (t in s, temp in degC)\n"
+                              "# sensitivity_per_g: 8192\n"
+                              "# zero: 1,-2,3\n"
+                              "# range_g: 4\n"
+                              "# rate_hz: 200\n"
+                              "t,x,y,z,temp,flags\n"
+                              "0.000000,12,-256,8192,24.500,0\n"
+                              "0.005000,32767,-256,8192,nan,3\n");
+  auto r = RecordingReader::open(path);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->info().units.sensitivity, 8192.0);
+  EXPECT_EQ(r->info().units.zero, Vec3(1, -2, 3));
+  EXPECT_EQ(r->info().units.range_g, 4.0);
+  EXPECT_EQ(r->info().rate_hz, 200.0);
+  EXPECT_EQ(r->info().device, "icocal reference μ-IMU");
+  EXPECT_EQ(r->info().serial, "SN0001");
+  const auto all = readAll(*r);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].flags, 0u);
+  EXPECT_EQ(all[1].flags, kSampleSaturated | kSampleSequenceGap);
+  EXPECT_EQ(r->counts().gaps, 1u);
+  // Without the header, the units stay the neutral ones.
+  auto bare = RecordingReader::open(writeFile("bare.csv", "t,x,y,z\n0,1,2,3\n"));
+  ASSERT_TRUE(bare.ok());
+  EXPECT_EQ(bare->info().units.sensitivity, 1.0);
+  EXPECT_TRUE(std::isinf(bare->info().units.range_g));
+}
+
+TEST(Recording, SemicolonsAreSeparatorsAndDecimalCommasAreRefused) {
+  auto semi = RecordingReader::open(writeFile("semi.csv", "t;x;y;z\n0;1.5;2;3\n0.01;4;5;6\n"));
+  ASSERT_TRUE(semi.ok()) << semi.error().message;
+  EXPECT_EQ(semi->layout().delimiter, ';');
+  const auto all = readAll(*semi);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].axes[0], 1.5);
+  EXPECT_EQ(all[1].t, 0.01);
+
+  const std::pair<const char*, const char*> refused[] = {
+      {"issue.csv", "1;2,5;3\n"},
+      {"semi_header.csv", "t;x;y;z\n0;1,25;2;3\n"},
+      {"tabs.tsv", "0\t1,25\t2\t3\n"},
+      {"spaces.txt", "0 1,25 2 3\n"},
+  };
+  for (const auto& [name, text] : refused) {
+    auto r = RecordingReader::open(writeFile(name, text));
+    ASSERT_FALSE(r.ok()) << name;
+    EXPECT_NE(r.error().message.find("decimal comma"), std::string::npos)
+        << name << ": " << r.error().message;
+    EXPECT_NE(r.error().message.find(name), std::string::npos) << r.error().message;
+  }
+  // Comma-separated values with spaces after the commas are not decimal commas.
+  auto spaced = RecordingReader::open(writeFile("spaced.csv", "0, 1, 2, 3\n1, 4, 5, 6\n"));
+  ASSERT_TRUE(spaced.ok()) << spaced.error().message;
+  EXPECT_EQ(readAll(*spaced).size(), 2u);
+}
+
 }  // namespace
 }  // namespace icocal
