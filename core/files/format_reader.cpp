@@ -8,6 +8,9 @@
 #include <cerrno>
 #include <cstring>
 
+#include "core/files/cwa_reader.hpp"
+#include "core/files/geneactiv_reader.hpp"
+#include "core/files/gt3x_reader.hpp"
 #include "core/files/recording.hpp"
 
 namespace icocal {
@@ -87,20 +90,6 @@ std::optional<TimeUnit> parseTimeUnit(std::string_view text) {
   return std::nullopt;
 }
 
-namespace {
-
-// A format recognised by its first bytes whose reader is not in this build.
-Error notReadableYet(const std::string& path, RecordingFormat format) {
-  const char* what = format == RecordingFormat::kCwa    ? "an Axivity .cwa file"
-                     : format == RecordingFormat::kGt3x ? "an ActiGraph .gt3x file"
-                                                        : "a GENEActiv .bin file";
-  return Error{path + " is " + what + " (recognised by its first bytes), but this build cannot " +
-               "read " + std::string(toString(format)) + " files yet; convert it to CSV " +
-               "(t,x,y,z) with the device's own software"};
-}
-
-}  // namespace
-
 Result<std::unique_ptr<FormatReader>> openFormatReader(const std::string& path,
                                                        const ReaderOptions& options) {
   RecordingFormat format = RecordingFormat::kCsv;
@@ -138,14 +127,23 @@ Result<std::unique_ptr<FormatReader>> openFormatReader(const std::string& path,
       if (!csv) return csv.error();
       return std::unique_ptr<FormatReader>(std::move(csv).value());
     }
-    case RecordingFormat::kCwa:
-      return notReadableYet(path, format);
-    case RecordingFormat::kGt3x:
-      return notReadableYet(path, format);
-    case RecordingFormat::kGeneActivBin:
-      return notReadableYet(path, format);
+    case RecordingFormat::kCwa: {
+      auto cwa = CwaReader::open(path, options);
+      if (!cwa) return cwa.error();
+      return std::unique_ptr<FormatReader>(std::move(cwa).value());
+    }
+    case RecordingFormat::kGt3x: {
+      auto gt3x = Gt3xReader::open(path);
+      if (!gt3x) return gt3x.error();
+      return std::unique_ptr<FormatReader>(std::move(gt3x).value());
+    }
+    case RecordingFormat::kGeneActivBin: {
+      auto bin = GeneActivReader::open(path);
+      if (!bin) return bin.error();
+      return std::unique_ptr<FormatReader>(std::move(bin).value());
+    }
   }
-  return notReadableYet(path, format);
+  return Error{path + ": unknown recording format"};
 }
 
 }  // namespace icocal

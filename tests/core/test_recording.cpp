@@ -402,15 +402,15 @@ TEST(Recording, LineNumbersFollowEachSampleAcrossBlocks) {
   EXPECT_EQ(r->malformedCount(), 1u);
 }
 
-TEST(Recording, RecognisedFormatWithoutItsReaderIsRefusedByName) {
+TEST(Recording, ContentNotNameChoosesTheReader) {
   // A .cwa header ("MD", packet length 1020) cut short after 8 bytes, under a .csv name: the
-  // content decides, and the refusal names the file and the format.
+  // content decides (the .cwa reader refuses it), and the refusal names the file.
   const std::string bytes("MD\xFC\x03\x00\x00\x00\x00", 8);
   const auto path = writeFile("looks_like.csv", bytes);
   auto r = RecordingReader::open(path);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find(path), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("cwa"), std::string::npos) << r.error().message;
+  EXPECT_EQ(r.error().message.find("x, y and z"), std::string::npos) << r.error().message;
 }
 
 TEST(Recording, NoTimeColumnTakesTheRate) {
@@ -448,8 +448,7 @@ TEST(Recording, TimeUnitsFromTheNameTheValuesOrTheOption) {
        "t in ms (detected"},
       {"steps_ns.txt", "0 1 2 3\n10000000 1 2 3\n20000000 1 2 3\n", TimeUnit::kAuto, 0.01,
        "t in ns (detected"},
-      {"unix_ms.csv",
-       "t,x,y,z\n1700000000000,1,2,3\n1700000000010,1,2,3\n1700000000020,1,2,3\n",
+      {"unix_ms.csv", "t,x,y,z\n1700000000000,1,2,3\n1700000000010,1,2,3\n1700000000020,1,2,3\n",
        TimeUnit::kAuto, 1700000000.01, "Unix time in ms"},
       {"seconds.csv", "t,x,y,z\n0,1,2,3\n0.01,1,2,3\n0.02,1,2,3\n", TimeUnit::kAuto, 0.01,
        "t in s"},
