@@ -304,7 +304,8 @@ Status GeneActivReader::readHeader(const std::string& name) {
       model = value;
     } else if (key == "Device Firmware Version") {
       firmware = value;
-    } else if (key == "Measurement Frequency" && parseDouble(value, dv) && dv > 0) {
+    } else if (key == "Measurement Frequency" && parseDouble(value, dv) && dv >= 0.1 &&
+               dv <= 10000) {
       header_rate_ = exactRate(dv);
     } else if (key == "Accelerometer Range") {
       // "-8 to 8"
@@ -391,7 +392,7 @@ void GeneActivReader::readPage(std::vector<Sample>& out) {
     } else if (key == "Temperature") {
       if (parseDouble(value, dv) && dv > -60 && dv < 120) temperature = float(dv);
     } else if (key == "Measurement Frequency") {
-      have_rate = parseDouble(value, dv) && dv > 0 && dv <= 10000;
+      have_rate = parseDouble(value, dv) && dv >= 0.1 && dv <= 10000;
       if (have_rate) rate = exactRate(dv);
     }
   }

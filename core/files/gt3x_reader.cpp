@@ -295,7 +295,7 @@ Status Gt3xReader::readInfo(const std::string& name) {
       firmware = value;
     else if (key == "Sample Rate" && parseNumber(value, d) && d > 0 && d <= 10000)
       fs_ = d;
-    else if (key == "Acceleration Scale" && parseNumber(value, d) && d > 0)
+    else if (key == "Acceleration Scale" && parseNumber(value, d) && d >= 1 && d <= 100000)
       info_scale = d;
     else if (key == "Acceleration Max" && parseNumber(value, d) && d > 0)
       accel_max = d;
@@ -478,7 +478,8 @@ void Gt3xReader::handleRecord(std::uint8_t type, std::uint32_t ts, const unsigne
         const std::uint32_t value = u32(p + i + 4);
         if (space == 0 && key == 55) {
           double s = decodeParameterFloat(value);
-          if (std::isfinite(s) && s > 0) scale_ = s;
+          if (std::isfinite(s) && s >= 1 && s <= 100000)
+            scale_ = s;  // else no accelerometer's: keep the last
         } else if (space == 1 && key == 2) {
           idle_sleep_enabled_ = (value & 0x4u) != 0;
         } else if (space == 1 && key == 10 && value > 0 && value <= 10000 && !(fs_ > 0)) {
