@@ -13,3 +13,6 @@ if(TARGET icocal_device)
 endif()
 add_executable(bench_cwa bench_cwa.cpp)
 target_link_libraries(bench_cwa PRIVATE icocal_core benchmark::benchmark icocal_warnings)
+add_executable(bench_gt3x_bin bench_gt3x_bin.cpp)
+target_link_libraries(bench_gt3x_bin PRIVATE icocal_core benchmark::benchmark icocal_warnings
+                                             PkgConfig::LIBZIP)
