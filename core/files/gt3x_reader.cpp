@@ -406,20 +406,34 @@ Gt3xReader::Step Gt3xReader::nextRecord(std::vector<Sample>* out, bool stop_befo
     record_offset_ = offsetOf(pos_);
     const std::size_t n = u16(h + 6);
     if (!ensure(9 + n)) {
-      // log.bin ends inside this record: its checksum is lost. A data record whose header is
-      // plausible gives its whole samples (the bytes are as written); anything else ends here.
+      // The record runs past the end of log.bin. A data record of the size the rate calls for
+      // is the last one of a file cut short: it gives its whole samples (its checksum is lost,
+      // the bytes present are as written). Anything else is a damaged size field (or a cut
+      // inside some other record): counted, and the bytes after it are searched for records.
       h = buf_.data() + pos_;
-      counts_.truncated_tail = true;
       const std::size_t have = end_ - pos_ - 8;
       const bool data = (type == kActivity || type == kActivity2) && n > 1;
-      if (data && !resyncing_ && plausibleHeader(h) && out && !stop_before_data) {
+      const std::size_t expected = !(fs_ > 0)          ? 0
+                                   : type == kActivity ? (std::size_t(fs_) * 36 + 7) / 8
+                                                       : std::size_t(fs_) * 6;
+      if (!resyncing_ && data && n == expected && plausibleHeader(h)) {
+        if (stop_before_data) return Step::kData;  // left at pos_ for readBlock
+        counts_.truncated_tail = true;
         ++records_;
-        decodeActivity(type, ts, h + 8, have, *out);
+        if (out) decodeActivity(type, ts, h + 8, have, *out);
         pos_ = end_;
         return Step::kData;
       }
-      pos_ = end_;
-      return Step::kEnd;
+      if (!resyncing_) {
+        addDamaged({record_offset_, records_,
+                    "record (type " + hex2(type) + ", " + std::to_string(n) +
+                        " bytes) runs past the end of log.bin; resynchronising"});
+        ++records_;
+        ++damaged_since_;
+        resyncing_ = true;
+      }
+      ++pos_;
+      continue;
     }
     h = buf_.data() + pos_;  // ensure() may have moved the buffer
     unsigned char x = 0;

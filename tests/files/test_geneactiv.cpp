@@ -184,6 +184,10 @@ TEST(GeneActiv, SkdhSampleFileMatchesItsReferenceSampleForSample) {
     ++i;
   }
   EXPECT_EQ(i, 900u);
+  RecordProperty("worst_time_difference_s", std::to_string(worst_t));
+  RecordProperty("worst_axis_difference_g", std::to_string(worst_a));
+  std::printf("vs skdh: worst time difference %.3g s, worst axis difference %.3g g\n", worst_t,
+              worst_a);
   EXPECT_LE(worst_t, 0.020);
   EXPECT_LE(worst_a, 0.00005 + 1e-12);
 }

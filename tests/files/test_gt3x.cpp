@@ -208,6 +208,27 @@ TEST(Gt3x, ABadChecksumRecordIsSkippedCountedAndResynchronised) {
   fs::remove(path);
 }
 
+TEST(Gt3x, ADamagedSizeFieldNearTheEndDoesNotEndTheFile) {
+  std::vector<unsigned char> log = entry(kGgir, "log.bin");
+  std::vector<unsigned char> info = entry(kGgir, "info.txt");
+  ASSERT_EQ(log[87408], 0x1E);  // the last-but-one ACTIVITY record (10:38:26)
+  log[87408 + 6] = 0xFF;        // its size: 135 -> 4095, past the end of log.bin
+  log[87408 + 7] = 0x0F;
+  const std::string path = tmp("size.gt3x");
+  writeZip(path, {{"info.txt", info}, {"log.bin", log}});
+  Decoded d = decode(path);
+  ASSERT_TRUE(d.reader);
+  const ReadCounts& c = d.reader->counts();
+  EXPECT_EQ(d.samples.size(), 17640u - 30u);  // the record after it is still read
+  ASSERT_EQ(c.damaged_blocks, 1u);
+  EXPECT_EQ(c.damaged[0].offset, 87408u);
+  EXPECT_NE(c.damaged[0].reason.find("runs past the end"), std::string::npos);
+  EXPECT_FALSE(c.truncated_tail);
+  EXPECT_EQ(c.gaps, 24u);
+  EXPECT_NEAR(d.samples.back().t, kLocal0 + 1767.0 + 29.0 / 30.0 - kTz, 1e-6);
+  fs::remove(path);
+}
+
 TEST(Gt3x, JunkBetweenRecordsIsOneDamagedBlockZeroPaddingIsNone) {
   std::vector<unsigned char> log = entry(kGgir, "log.bin");
   std::vector<unsigned char> info = entry(kGgir, "info.txt");
