@@ -27,6 +27,7 @@ add_library(icocal_core STATIC
   files/cwa_writer.cpp
   files/gt3x_reader.cpp
   files/geneactiv_reader.cpp
+  files/axivity_key.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icocal_core

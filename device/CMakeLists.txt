@@ -15,6 +15,8 @@ add_library(icocal_device STATIC
   serial_source.cpp
   hid_source.cpp
   usb_source.cpp
+  axivity_port.cpp
+  axivity_source.cpp
 )
 target_link_libraries(icocal_device
   PUBLIC icocal_core Threads::Threads

@@ -24,12 +24,16 @@ std::unique_ptr<ImuSource> makeUsbSource(std::uint16_t vid, std::uint16_t pid,
 /// A serial port by libserialport (serial:PORT[:BAUD]).
 std::unique_ptr<ImuSource> makeSerialSource(const std::string& port, int baud,
                                             const SourceOptions& options);
+/// An Axivity AX3/AX6 on its CDC serial port (axivity:SERIAL, axivity:/dev/PORT, axivity).
+std::unique_ptr<ImuSource> makeAxivitySource(const std::string& spec, const SourceOptions& options);
 
 /// HID, USB and serial devices present now, matched against the profiles (enumerateSources()
 /// adds sim first).
 void enumerateHid(const ProfileSet& profiles, std::vector<SourceEntry>& out);
 void enumerateUsb(const ProfileSet& profiles, std::vector<SourceEntry>& out);
 void enumerateSerial(const ProfileSet& profiles, std::vector<SourceEntry>& out);
+/// Axivity AX3/AX6 devices (sysfs), each asked for ID, battery, clock and rate code.
+void enumerateAxivity(std::vector<SourceEntry>& out);
 
 /// The message for a device node that exists but cannot be opened (EACCES/EPERM).
 std::string permissionAdvice(const std::string& what);

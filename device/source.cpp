@@ -165,7 +165,7 @@ bool parseDecimal(std::string_view s, Int& out) {
 
 const char* kSpecHelp =
     "valid sources: sim, sim:SEED, replay:FILE, hid:VID:PID[:SERIAL], usb:VID:PID, "
-    "serial:PORT[:BAUD] (VID and PID in hex, e.g. hid:1209:a345)";
+    "serial:PORT[:BAUD], axivity[:SERIAL|:/dev/PORT] (VID and PID in hex, e.g. hid:1209:a345)";
 
 Error badSpec(std::string_view spec, const std::string& what) {
   return Error{"source '" + std::string(spec) + "': " + what + "; " + kSpecHelp};
@@ -213,6 +213,7 @@ Result<std::unique_ptr<ImuSource>> makeSource(std::string_view spec, const Sourc
     }
     return detail::makeSerialSource(port, baud, options);
   }
+  if (kind == "axivity") return detail::makeAxivitySource(std::string(rest), options);
   return badSpec(spec, "unknown kind '" + std::string(kind) + "'");
 }
 
@@ -243,6 +244,15 @@ std::vector<SourceEntry> enumerateSources(const ProfileSet& profiles,
   detail::enumerateHid(profiles, entries);
   detail::enumerateUsb(profiles, entries);
   detail::enumerateSerial(profiles, entries);
+  std::vector<SourceEntry> axivity;
+  detail::enumerateAxivity(axivity);
+  for (const SourceEntry& a : axivity) {  // its CDC port is listed as the Axivity device
+    std::erase_if(entries, [&](const SourceEntry& e) {
+      return e.info.transport == Transport::Serial && !a.info.path.empty() &&
+             e.info.path == a.info.path;
+    });
+  }
+  entries.insert(entries.end(), axivity.begin(), axivity.end());
   return entries;
 }
 
