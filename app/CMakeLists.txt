@@ -13,7 +13,7 @@ add_executable(icocal
 target_link_libraries(icocal PRIVATE icocal_core CLI11::CLI11 icocal_warnings)
 if(ICOCAL_BUILD_DEVICES)
   target_compile_definitions(icocal PRIVATE ICOCAL_WITH_DEVICES=1)
-  target_sources(icocal PRIVATE cmd_devices.cpp)
+  target_sources(icocal PRIVATE cmd_devices.cpp cmd_send.cpp)
   target_link_libraries(icocal PRIVATE icocal_device)
 endif()
 

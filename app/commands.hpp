@@ -14,6 +14,7 @@ void addDesignCommand(CLI::App& cli, Run& run);
 void addFitCommand(CLI::App& cli, Run& run);
 void addDevicesCommand(CLI::App& cli, Run& run);  // with ICOCAL_WITH_DEVICES
 void addStreamCommand(CLI::App& cli, Run& run);   // with ICOCAL_WITH_DEVICES
+void addSendCommand(CLI::App& cli, Run& run);     // with ICOCAL_WITH_DEVICES
 void addApplyCommand(CLI::App& cli, Run& run);
 void addInfoCommand(CLI::App& cli, Run& run);
 void addExportCommand(CLI::App& cli, Run& run);

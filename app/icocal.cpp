@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
 #ifdef ICOCAL_WITH_DEVICES
   icocal::cli::addDevicesCommand(cli, run);
   icocal::cli::addStreamCommand(cli, run);
+  icocal::cli::addSendCommand(cli, run);
 #endif
   icocal::cli::addApplyCommand(cli, run);
   icocal::cli::addInfoCommand(cli, run);

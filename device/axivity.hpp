@@ -154,6 +154,22 @@ bool describeCwaFile(const std::string& path, FoundDevice& into);
 std::vector<FoundDevice> findDevices(const std::string& sysfs_root = "/sys",
                                      const std::string& mounts = "/proc/self/mounts");
 
+/// What `icocal send` did on the device.
+struct SendReport {
+  Identity identity;
+  std::string port;
+  std::string before;  ///< the metadata found (trimmed)
+  std::string after;   ///< the metadata written and read back (trimmed)
+  std::string value;   ///< the _icocal value
+};
+
+/// Adds (or replaces) the `_icocal` key of the device's metadata with `calibration` dated
+/// `date` (YYYYMMDD), keeping every other byte; refuses, writing nothing, when it would not
+/// fit in 448 characters; then reads all 448 back and compares them with what was meant.
+/// Sends only ID, ANNOTATEnn and ANNOTATEnn=…: never COMMIT, FORMAT or RATE.
+Result<SendReport> sendCalibration(std::string_view spec, const Calibration& calibration,
+                                   std::string_view date);
+
 /// The serial port of `axivity:SPEC`: a path is taken as it is (after checking it exists); a
 /// serial number is looked up in sysfs; an empty spec takes the only device connected.
 Result<std::string> resolvePort(std::string_view spec);

@@ -613,6 +613,51 @@ Result<std::string> resolvePort(std::string_view spec) {
   return matches.front()->tty;
 }
 
+Result<SendReport> sendCalibration(std::string_view spec, const Calibration& calibration,
+                                   std::string_view date) {
+  auto path = resolvePort(spec);
+  if (!path) return path.error();
+  auto port = Port::open(*path);
+  if (!port) return port.error();
+  (void)port->send("");  // ends a preview stream, if one was left running
+  port->drain(std::chrono::milliseconds(40));
+  SendReport report;
+  report.port = *path;
+  auto id = port->identity();
+  if (!id) return id.error();
+  if (id->type != "CWA" && id->type != "AX6") {
+    return Error{"the device on '" + *path + "' answered ID=" + id->type +
+                 ",…: it is not an Axivity AX3 or AX6; nothing was written"};
+  }
+  report.identity = *id;
+  auto metadata = port->readMetadata();
+  if (!metadata) return metadata.error();
+  report.before = std::string(trimAxivityMetadata(*metadata));
+  report.value = encodeIcocalKeyValue(calibration, date);
+  auto updated = withIcocalKey(report.before, report.value);
+  if (!updated) return updated.error();
+  Status written = port->writeMetadata(*updated);
+  if (!written) {
+    return Error{"writing the metadata failed part way (" + written.error().message +
+                 "): the device may hold a mix of old and new chunks. The old metadata was: " +
+                 report.before};
+  }
+  auto back = port->readMetadata();
+  if (!back)
+    return Error{"the metadata was written but could not be read back: " + back.error().message};
+  std::string expected = *updated;
+  expected.resize(kAxivityMetadataSize, ' ');
+  if (*back != expected) {
+    return Error{"the metadata read back differs from what was written: the device now holds '" +
+                 std::string(trimAxivityMetadata(*back)) + "'; the old metadata was '" +
+                 report.before + "'"};
+  }
+  auto decoded = findIcocalKey(parseUrlMetadata(*back));
+  if (!decoded) return Error{"the key read back does not decode: " + decoded.error().message};
+  report.after = std::string(trimAxivityMetadata(*back));
+  return report;
+}
+
 }  // namespace icocal::axivity
 
 namespace icocal::detail {

@@ -9,6 +9,8 @@ add_executable(icocal_device_tests
   test_serial_pty.cpp
   test_umockdev_hid.cpp
   test_umockdev_usb.cpp
+  test_axivity.cpp
+  axivity_emulator.cpp
 )
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
@@ -17,6 +19,10 @@ target_link_libraries(icocal_device_tests PRIVATE icocal_device GTest::gtest_mai
 target_compile_definitions(icocal_device_tests
   PRIVATE ICOCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
           ICOCAL_PROFILE_DIR_FOR_TESTS="${PROJECT_SOURCE_DIR}/assets/profiles")
+if(TARGET icocal)
+  target_compile_definitions(icocal_device_tests PRIVATE ICOCAL_CLI_FOR_TESTS="$<TARGET_FILE:icocal>")
+  add_dependencies(icocal_device_tests icocal)
+endif()
 gtest_discover_tests(icocal_device_tests
   TEST_FILTER "-Umockdev*"
   PROPERTIES LABELS device TIMEOUT 60
