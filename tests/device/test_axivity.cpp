@@ -19,6 +19,8 @@
 #include "axivity_emulator.hpp"
 #include "core/capture/session.hpp"
 #include "core/files/axivity_key.hpp"
+#include "core/files/cwa_writer.hpp"
+#include "core/files/cwa_reader.hpp"
 #include "device/axivity.hpp"
 #include "device/source.hpp"
 #include "source_wait.hpp"
@@ -105,6 +107,45 @@ TEST(AxivityKey, AFullBlockIsRefusedWithTheReason) {
   auto ok = withIcocalKey("a=" + fits.substr(2), value);
   ASSERT_TRUE(ok.ok()) << ok.error().message;
   EXPECT_EQ(ok->size(), 448u);
+}
+
+TEST(AxivityKey, TheCwaReaderFindsTheKeyInAFileHeaderThatCarriesIt) {
+  const Calibration c = trueCalibration();
+  const std::string path = "/tmp/icocal-key-" + std::to_string(::getpid()) + ".cwa";
+  CwaWriterOptions w;
+  w.annotation = {{"_sc", "Clinic A"}, {"_icocal", encodeIcocalKeyValue(c, "20261216")},
+                  {"_se", "left wrist"}};
+  {
+    auto writer = CwaWriter::create(path, w);
+    ASSERT_TRUE(writer.ok()) << writer.error().message;
+    for (int i = 0; i < 300; ++i) {
+      Sample s;
+      s.t = 1.8e9 + i / 100.0;
+      s.axes = {0.0, 0.0, 1.0};
+      ASSERT_TRUE((*writer)->add(s).ok());
+    }
+    ASSERT_TRUE((*writer)->close().ok());
+  }
+  auto reader = CwaReader::open(path);
+  ASSERT_TRUE(reader.ok()) << reader.error().message;
+  auto key = findIcocalKey((*reader)->info().metadata);
+  ASSERT_TRUE(key.ok()) << key.error().message;
+  EXPECT_EQ(key->date, "20261216");
+  EXPECT_LT((key->calibration.S - c.S).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((key->calibration.O - c.O).cwiseAbs().maxCoeff(), 1e-7);
+  // A file without it says so.
+  w.annotation = {{"_sc", "Clinic A"}};
+  {
+    auto writer = CwaWriter::create(path, w);
+    ASSERT_TRUE(writer.ok());
+    ASSERT_TRUE((*writer)->close().ok());
+  }
+  auto plain = CwaReader::open(path);
+  ASSERT_TRUE(plain.ok());
+  auto none = findIcocalKey((*plain)->info().metadata);
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error().message.find("no _icocal key"), std::string::npos);
+  std::filesystem::remove(path);
 }
 
 // ---- the live source ---------------------------------------------------------------------
