@@ -36,17 +36,17 @@ bool sameFile(const std::string& a, const std::string& b) {
 // A one-line progress bar on stderr, redrawn at most 5 times a second.
 class ProgressBar {
  public:
-  void update(const RecordingReader& in, std::uint64_t bytes_out) {
+  void update(std::uint64_t bytes_in, std::uint64_t total_in, std::uint64_t bytes_out) {
     const auto now = std::chrono::steady_clock::now();
     if (now - last_ < std::chrono::milliseconds(200)) return;
     last_ = now;
     const double seconds = std::chrono::duration<double>(now - start_).count();
-    const double fraction = double(in.bytesRead()) / double(in.totalBytes());
+    const double fraction = double(bytes_in) / double(total_in);
     const int width = 30, filled = int(fraction * width);
     std::fprintf(stderr, "\r[%.*s%*s] %3.0f %%  %.0f of %.0f MB  %.0f MB/s in+out ", filled,
                  "##############################", width - filled, "", 100 * fraction,
-                 double(in.bytesRead()) / 1e6, double(in.totalBytes()) / 1e6,
-                 seconds > 0 ? double(in.bytesRead() + bytes_out) / 1e6 / seconds : 0.0);
+                 double(bytes_in) / 1e6, double(total_in) / 1e6,
+                 seconds > 0 ? double(bytes_in + bytes_out) / 1e6 / seconds : 0.0);
     drawn_ = true;
   }
   void finish() {
@@ -78,7 +78,9 @@ int runApply(const ApplyArgs& args) {
   ProgressBar bar;
   ApplyProgress progress;
   if (!args.quiet && ::isatty(STDERR_FILENO) && input->totalBytes() >= kProgressMinBytes)
-    progress = [&bar](const RecordingReader& in, std::uint64_t out) { bar.update(in, out); };
+    progress = [&bar](std::uint64_t in, std::uint64_t total, std::uint64_t out) {
+      bar.update(in, total, out);
+    };
   const auto start = std::chrono::steady_clock::now();
   auto summary = applyCalibrationToRecording(*cal, *input, args.output, progress);
   bar.finish();
@@ -109,7 +111,12 @@ int runApply(const ApplyArgs& args) {
   for (const MalformedRow& row : s.malformed_rows)
     std::fprintf(stderr, "icocal apply: %s:%zu skipped: %s\n", args.input.c_str(), row.line,
                  row.reason.c_str());
-  if (s.malformed > s.malformed_rows.size())
+  if (!input->csv())
+    for (const DamagedBlock& b : input->counts().damaged)
+      std::fprintf(stderr, "icocal apply: %s: block %llu at byte %llu skipped: %s\n",
+                   args.input.c_str(), static_cast<unsigned long long>(b.index),
+                   static_cast<unsigned long long>(b.offset), b.reason.c_str());
+  if (input->csv() && s.malformed > s.malformed_rows.size())
     std::fprintf(stderr, "icocal apply: ... and %zu more malformed rows\n",
                  s.malformed - s.malformed_rows.size());
   if (s.malformed) {
@@ -128,12 +135,14 @@ void addApplyCommand(CLI::App& cli, Run& run) {
   auto args = std::make_shared<ApplyArgs>();
   auto* cmd = cli.add_subcommand(
       "apply",
-      "Calibrate every sample of a recording: A = S (V + O), written as CSV t,x,y,z in g. "
-      "Exit status 3 when malformed rows were skipped.");
+      "Calibrate every sample of a recording (CSV, .cwa, .gt3x, GENEActiv .bin): A = S (V + O), "
+      "written as CSV t,x,y,z in g. Exit status 3 when malformed rows or damaged blocks were "
+      "skipped.");
   cmd->add_option("--cal,-c", args->calibration, "Calibration file (*.icocal.json)")->required();
   cmd->add_option("--input,-i", args->input,
-                  "Recording in the calibration's raw units: CSV or whitespace-separated, header "
-                  "t,x,y,z (or x,y,z, or none); '-' for standard input")
+                  "Recording in the calibration's raw units: CSV or whitespace-separated (header "
+                  "t,x,y,z, x,y,z or none), or a .cwa, .gt3x or GENEActiv .bin file (in g); '-' "
+                  "for standard input")
       ->required();
   cmd->add_option("--output,-o", args->output, "Calibrated CSV to write; '-' for standard output")
       ->required();

@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -138,6 +139,7 @@ void BM_ApplyCalibration(benchmark::State& state) {
   const std::string out = benchDir() + "icocal_bench_out.csv";
   const CalibrationFile cal = benchCalibration(in_g);
   std::uint64_t in_bytes = 0, out_bytes = 0;
+  double critical_cpu_s = 0.0, total_cpu_s = 0.0;
   for (auto _ : state) {
     auto r = RecordingReader::open(path);
     if (!r) {
@@ -151,7 +153,13 @@ void BM_ApplyCalibration(benchmark::State& state) {
     }
     in_bytes += summary->bytes_in;
     out_bytes += summary->bytes_out;
+    critical_cpu_s += std::max(summary->read_cpu_s, summary->write_cpu_s);
+    total_cpu_s += summary->read_cpu_s + summary->write_cpu_s;
   }
+  // Input MB per second of the busier thread's CPU time: the wall-clock rate with two free
+  // cores (the machine is shared, so wall time alone says more about the load than the code).
+  state.counters["in_MB/s_2cores"] = double(in_bytes) / 1e6 / critical_cpu_s;
+  state.counters["in_MB/s_per_cpu_s"] = double(in_bytes) / 1e6 / total_cpu_s;
   state.SetBytesProcessed(std::int64_t(in_bytes + out_bytes));
   state.counters["in+out_MB/s"] =
       benchmark::Counter(double(in_bytes + out_bytes) / 1e6, benchmark::Counter::kIsRate);

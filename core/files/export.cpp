@@ -3,12 +3,17 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <array>
 #include <cassert>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
+#include <mutex>
+#include <thread>
 
 #include "core/capture/durable.hpp"
 
@@ -224,9 +229,164 @@ char* putFixed9(char* p, double v) {
 
 }  // namespace
 
-Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& cal, RecordingReader& input,
-                                                 const std::string& output_path,
-                                                 const ApplyProgress& progress) {
+namespace {
+
+// n / 10^decimals in decimal, trailing zeros of the fraction (and a bare '.') left out.
+char* putScaledTrimmed(char* p, long long n, int decimals, unsigned long long power) {
+  if (n < 0) {
+    *p++ = '-';
+    n = -n;
+  }
+  const auto u = static_cast<unsigned long long>(n);
+  p = std::to_chars(p, p + 24, u / power).ptr;
+  auto fraction = u % power;
+  if (fraction == 0) return p;
+  while (fraction % 10 == 0) {
+    fraction /= 10;
+    --decimals;
+  }
+  *p = '.';
+  for (int i = decimals; i >= 1; --i) {
+    p[i] = char('0' + fraction % 10);
+    fraction /= 10;
+  }
+  return p + decimals + 1;
+}
+
+// A time in the shortest form that reads back to the same double. Sample clocks have at most 6
+// decimals: then n / 10^6 (exact division, correctly rounded) equals v, so the decimal n·10⁻⁶,
+// which parses to the same correctly rounded double, is the one decimal of ≤ 6 places that does
+// (below 4e9 their spacing is wider than an ulp), trimmed it is the shortest. Others:
+// std::to_chars.
+char* putTime(char* p, double v) {
+  if (std::abs(v) < 4.0e9) {
+    const long long n = std::llround(v * 1e6);
+    if (double(n) / 1e6 == v) return putScaledTrimmed(p, n, 6, 1000000ull);
+  }
+  return putShortest(p, v);
+}
+
+// A temperature in the shortest form that reads back to the same float (the same argument with
+// 3 decimals and floats below 16000).
+char* putTemperature(char* p, float v) {
+  if (std::abs(v) < 16000.0f) {
+    const long n = std::lround(v * 1000.0f);
+    if (float(n) / 1000.0f == v) return putScaledTrimmed(p, n, 3, 1000ull);
+  }
+  return putShortest(p, v);
+}
+
+// Fixed point with 6 decimals (µs of a time in s); beyond 9e12 the shortest form.
+char* putFixed6(char* p, double v) {
+  if (!(std::abs(v) < 9.0e12)) return std::to_chars(p, p + 32, v).ptr;
+  const double scaled = v * 1e6;
+  long long n = static_cast<long long>(scaled < 0 ? scaled - 0.5 : scaled + 0.5);
+  if (n < 0) {
+    *p++ = '-';
+    n = -n;
+  }
+  const auto u = static_cast<unsigned long long>(n);
+  p = std::to_chars(p, p + 24, u / 1000000ull).ptr;
+  *p++ = '.';
+  auto fraction = static_cast<std::uint32_t>(u % 1000000ull);
+  for (int i = 5; i >= 0; --i) {
+    p[i] = char('0' + fraction % 10);
+    fraction /= 10;
+  }
+  return p + 6;
+}
+
+// A block of samples handed from the reading thread to the writing one.
+struct SampleBlock {
+  std::vector<Sample> samples;
+  std::vector<std::size_t> lines;  // CSV line of each sample; empty for other formats
+  std::uint64_t bytes_read = 0;    // of the input, after this block
+};
+
+// Two-slot hand-over between a reading thread and the writing one: the reader fills one block
+// while the writer converts the other.
+class BlockQueue {
+ public:
+  static constexpr std::size_t kSlots = 4;
+
+  // Reader side: an empty block to fill, or nullptr when the writer stopped.
+  SampleBlock* takeEmpty() {
+    std::unique_lock lock(mutex_);
+    changed_.wait(lock, [&] { return stopped_ || !empty_.empty(); });
+    if (stopped_) return nullptr;
+    SampleBlock* b = empty_.back();
+    empty_.pop_back();
+    return b;
+  }
+  // Reader side: a filled block, or nullptr at the end of the input.
+  void putFull(SampleBlock* b) {
+    {
+      std::lock_guard lock(mutex_);
+      if (b == nullptr) {
+        ended_ = true;
+      } else {
+        full_.push_back(b);
+      }
+    }
+    changed_.notify_all();
+  }
+  // Writer side: the next filled block, or nullptr at the end.
+  SampleBlock* takeFull() {
+    std::unique_lock lock(mutex_);
+    changed_.wait(lock, [&] { return !full_.empty() || ended_; });
+    if (full_.empty()) return nullptr;
+    SampleBlock* b = full_.front();
+    full_.erase(full_.begin());
+    return b;
+  }
+  void putEmpty(SampleBlock* b) {
+    {
+      std::lock_guard lock(mutex_);
+      empty_.push_back(b);
+    }
+    changed_.notify_all();
+  }
+  // Writer side: stop the reader (a write error).
+  void stop() {
+    {
+      std::lock_guard lock(mutex_);
+      stopped_ = true;
+    }
+    changed_.notify_all();
+  }
+  BlockQueue() {
+    for (auto& b : blocks_) empty_.push_back(&b);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::array<SampleBlock, kSlots> blocks_;
+  std::vector<SampleBlock*> empty_, full_;
+  bool ended_ = false, stopped_ = false;
+};
+
+double threadCpuSeconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// Reads the input's next block into b; false at its end.
+bool readInto(RecordingReader& input, SampleBlock& b) {
+  if (!input.nextBlock(b.samples)) return false;
+  b.lines.clear();
+  if (const CsvReader* csv = input.csv())
+    b.lines.assign(csv->blockLines().end() - std::ptrdiff_t(b.samples.size()),
+                   csv->blockLines().end());
+  b.bytes_read = input.bytesRead();
+  return true;
+}
+
+}  // namespace
+
+Result<ApplySummary> writeRecordingCsv(RecordingReader& input, const std::string& output_path,
+                                       const RecordingCsvOptions& options) {
   const bool to_stdout = output_path == "-";
   const std::string tmp = output_path + ".tmp." + std::to_string(::getpid());
   const int fd = to_stdout ? STDOUT_FILENO
@@ -241,49 +401,91 @@ Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& cal, Rec
   };
 
   OutputBuffer out(fd);
-  const bool with_temperature = input.info().has_temperature;
+  const bool with_temperature = options.always_temperature || input.info().has_temperature;
   {
     const std::string_view header = with_temperature ? "t,x,y,z,temperature\n" : "t,x,y,z\n";
     char* p = out.cursor();
     std::memcpy(p, header.data(), header.size());
     out.advance(p + header.size());
   }
+  const InputUnits& units = options.calibration ? options.calibration->sensor.input : options.units;
+  const Calibration* calibration =
+      options.calibration ? &options.calibration->fit.calibration : nullptr;
+  const double range = units.range_g;
+  const double inverse_sensitivity = 1.0 / units.sensitivity;
+  const bool micro = options.time_microseconds;
   ApplySummary summary;
-  const double range = cal.sensor.input.range_g;
-  Sample s;
-  while (input.next(s)) {
-    const Vec3 v = cal.sensor.input.toG(s);
-    const Vec3 a = cal.fit.calibration.apply(v);
-    if (s.saturated() || v.cwiseAbs().maxCoeff() >= range) {
-      if (summary.saturated++ == 0) summary.first_saturated_line = input.line();
-    }
-    char* p = out.cursor();
-    p = putShortest(p, s.t);
-    *p++ = ',';
-    p = putFixed9(p, a(0));
-    *p++ = ',';
-    p = putFixed9(p, a(1));
-    *p++ = ',';
-    p = putFixed9(p, a(2));
-    if (with_temperature) {
+  const std::uint64_t total_in = input.totalBytes();
+
+  // Converts and writes one block; false on a write error.
+  const auto writeBlock = [&](const SampleBlock& b) {
+    for (std::size_t k = 0; k < b.samples.size(); ++k) {
+      const Sample& s = b.samples[k];
+      const Vec3 v = (Vec3(s.axes[0], s.axes[1], s.axes[2]) - units.zero) * inverse_sensitivity;
+      const Vec3 a = calibration ? calibration->apply(v) : v;
+      if (s.saturated() || v.cwiseAbs().maxCoeff() >= range) {
+        if (summary.saturated++ == 0)
+          summary.first_saturated_line = b.lines.empty() ? summary.samples + 1 : b.lines[k];
+      }
+      char* p = out.cursor();
+      p = micro ? putFixed6(p, s.t) : putTime(p, s.t);
       *p++ = ',';
-      if (s.hasTemperature()) p = putShortest(p, s.temperature);
+      p = putFixed9(p, a(0));
+      *p++ = ',';
+      p = putFixed9(p, a(1));
+      *p++ = ',';
+      p = putFixed9(p, a(2));
+      if (with_temperature) {
+        *p++ = ',';
+        if (s.hasTemperature()) p = putTemperature(p, s.temperature);
+      }
+      *p++ = '\n';
+      out.advance(p);
+      ++summary.samples;
+      if (out.nearlyFull()) {
+        if (!out.flush()) return false;
+        if (options.progress) options.progress(b.bytes_read, total_in, out.written());
+      }
     }
-    *p++ = '\n';
-    out.advance(p);
-    ++summary.samples;
-    if (out.nearlyFull()) {
-      if (!out.flush())
-        return fail("cannot write " + (to_stdout ? std::string("standard output") : tmp) + ": " +
-                    std::strerror(errno));
-      if (progress) progress(input, out.written());
+    return true;
+  };
+
+  bool write_failed = false;
+  const double cpu_start = threadCpuSeconds();
+  if (options.read_ahead) {
+    BlockQueue queue;
+    std::thread reader([&] {
+      const double reader_start = threadCpuSeconds();
+      for (;;) {
+        SampleBlock* b = queue.takeEmpty();
+        if (b == nullptr) break;
+        if (!readInto(input, *b)) {
+          queue.putEmpty(b);
+          break;
+        }
+        queue.putFull(b);
+      }
+      queue.putFull(nullptr);
+      summary.read_cpu_s = threadCpuSeconds() - reader_start;
+    });
+    while (SampleBlock* b = queue.takeFull()) {
+      if (!write_failed && !writeBlock(*b)) {
+        write_failed = true;
+        queue.stop();
+      }
+      queue.putEmpty(b);
     }
+    reader.join();
+  } else {
+    SampleBlock b;
+    while (!write_failed && readInto(input, b)) write_failed = !writeBlock(b);
   }
-  if (input.readError()) return fail(input.readError()->message);
-  if (!out.flush())
+  summary.write_cpu_s = threadCpuSeconds() - cpu_start;
+  if (write_failed || !out.flush())
     return fail("cannot write " + (to_stdout ? std::string("standard output") : tmp) + ": " +
                 std::strerror(errno));
-  if (progress) progress(input, out.written());
+  if (input.readError()) return fail(input.readError()->message);
+  if (options.progress) options.progress(input.bytesRead(), total_in, out.written());
   if (!to_stdout) {
     // On disk before it takes the output's name: a crash then leaves the old file or the whole
     // new one, never a truncated one under the new name.
@@ -305,6 +507,24 @@ Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& cal, Rec
   summary.bytes_in = input.bytesRead();
   summary.bytes_out = out.written();
   return summary;
+}
+
+Status calibrationFitsInput(const CalibrationFile& cal, const RecordingReader& input) {
+  if (input.info().axes_in_g && cal.sensor.input.sensitivity != 1.0)
+    return Error{input.path() + " gives its axes in g, but the calibration " +
+                 "expects raw units (" + format("%g", cal.sensor.input.sensitivity) +
+                 " per g): calibrate from a recording in g (e.g. this file) and apply that"};
+  return Ok{};
+}
+
+Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& cal, RecordingReader& input,
+                                                 const std::string& output_path,
+                                                 const ApplyProgress& progress) {
+  if (auto fits = calibrationFitsInput(cal, input); !fits) return fits.error();
+  RecordingCsvOptions options;
+  options.calibration = &cal;
+  options.progress = progress;
+  return writeRecordingCsv(input, output_path, options);
 }
 
 }  // namespace icocal

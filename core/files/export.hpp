@@ -44,18 +44,50 @@ struct ApplySummary {
   bool last_line_unterminated = false;       ///< the input's last line had no line end
   std::uint64_t bytes_in = 0;
   std::uint64_t bytes_out = 0;
+  /// CPU seconds of the thread that read and parsed the input, and of the one that converted
+  /// and wrote (the same thread without read_ahead: then read_cpu_s is 0). With two free
+  /// cores, the wall time is about the larger of the two.
+  double read_cpu_s = 0.0;
+  double write_cpu_s = 0.0;
 };
 
-/// Called now and then while applying (about every 1 MiB of output), for a progress bar.
-using ApplyProgress = std::function<void(const RecordingReader& input, std::uint64_t bytes_out)>;
+/// Called now and then while applying (about every 1 MiB of output), for a progress bar: bytes of
+/// the input read so far, its size (0 when unknown), bytes written so far.
+using ApplyProgress =
+    std::function<void(std::uint64_t bytes_in, std::uint64_t total_in, std::uint64_t bytes_out)>;
 
-/// Calibrates every sample of a recording, streaming in constant memory: raw → g with the
-/// file's nominal sensitivity and zero, then A = S (V + O). Writes CSV `t,x,y,z` (plus
-/// `temperature` when the input has it): t as read (shortest round-trip form; the row index
-/// when the input has no time column), x, y, z in g with 9 decimals (%.9f: 1 ng steps, far
-/// below any accelerometer's noise), temperature as read. Malformed input rows are skipped and
-/// counted. The output goes to a temporary file renamed to output_path at the end, so a failed
-/// run leaves no partial file ("-" writes to standard output directly).
+/// What writeRecordingCsv writes.
+struct RecordingCsvOptions {
+  /// Calibrate with this file: raw → g with its nominal sensitivity and zero, then
+  /// A = S (V + O). nullptr: the uncalibrated V in g, with `units`.
+  const CalibrationFile* calibration = nullptr;
+  InputUnits units;  ///< raw → g when there is no calibration
+  /// Always write the `temperature` column (empty when unknown); otherwise only when the input
+  /// has one.
+  bool always_temperature = false;
+  /// t with exactly 6 decimals (µs); otherwise in the shortest form that reads back exactly.
+  bool time_microseconds = false;
+  /// Read and parse the input in a second thread while this one converts and writes.
+  bool read_ahead = true;
+  ApplyProgress progress;
+};
+
+/// Converts every sample of a recording of any format to CSV `t,x,y,z[,temperature]` in g,
+/// streaming in constant memory: x, y, z with 9 decimals (1 ng steps, far below any
+/// accelerometer's noise), temperature in the shortest form. Malformed rows and damaged blocks
+/// are skipped and counted. The output goes to a temporary file renamed to output_path at the
+/// end (after fdatasync), so a failed run leaves no partial file ("-" writes to standard output
+/// directly). With read_ahead, parsing (one thread) overlaps conversion and writing (the other).
+Result<ApplySummary> writeRecordingCsv(RecordingReader& input, const std::string& output_path,
+                                       const RecordingCsvOptions& options);
+
+/// Refuses a calibration in raw units (sensitivity ≠ 1) for an input whose reader gives g (the
+/// wearables' files), saying what to do.
+Status calibrationFitsInput(const CalibrationFile& calibration, const RecordingReader& input);
+
+/// `icocal apply`: writeRecordingCsv with the calibration, t in the shortest form (the row
+/// index / rate when the input has no time column), temperature when the input has it.
+/// Refuses what calibrationFitsInput refuses.
 Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& calibration,
                                                  RecordingReader& input,
                                                  const std::string& output_path,
