@@ -14,12 +14,19 @@
 namespace icocal::cli {
 namespace {
 
+// Recordings keep their whole still segments, so a pose needs less hold than the live capture's
+// 2 s (which leaves room for the operator): 1 s of stillness after the 0.5 s window and the
+// onset trim finds 2.5 s holds (docs/calibration-file.md, "Recordings"). --hold overrides it.
+constexpr double kRecordingHoldS = 1.0;
+
 struct CalibrateArgs {
   std::string input;
-  double scale = 1.0;
-  std::vector<double> zero{0.0};
-  double range_g = INFINITY;
-  double hold_s = StillnessOptions{}.hold_s;
+  double scale = NAN;        ///< NaN: the file's own units (header), else 1
+  std::vector<double> zero;  ///< empty: the file's own zero, else 0
+  double range_g = NAN;      ///< NaN: the file's own range, else none
+  double rate_hz = NAN;      ///< files without a time column
+  std::string time_unit = "auto";
+  double hold_s = kRecordingHoldS;
   double window_s = StillnessOptions{}.window_s;
   double max_sd_mg = StillnessOptions{}.max_sd_g * 1000.0;
   std::string method = "geometric";
@@ -27,15 +34,16 @@ struct CalibrateArgs {
   std::string out;
 };
 
-void printReport(const CalibrateArgs& args, const RecordingReader& reader,
-                 const StillWindows& found, std::size_t malformed, const FitResult* fit,
-                 const std::string& error) {
+void printReport(const CalibrateArgs& args, const RecordingReader& reader, const InputUnits& units,
+                 const std::string& units_note, const StillWindows& found, std::size_t malformed,
+                 const FitResult* fit, const std::string& error) {
   const double span = found.t_last - found.t_first;
-  std::printf("Recording %s: %s\n", args.input.c_str(), reader.layout().describe().c_str());
+  std::printf("Recording %s: %s\n", args.input.c_str(), reader.describe().c_str());
   std::printf("  %zu samples over %.1f s", reader.samplesRead(), span);
   if (span > 0 && found.accepted > 1)
     std::printf(" (%.1f Hz)", static_cast<double>(found.accepted - 1) / span);
-  std::printf("; v = (x − %g) / %g per g\n", args.zero[0], args.scale);
+  std::printf("; v = (x − %g) / %g per g%s\n", units.zero.x(), units.sensitivity,
+              units_note.c_str());
   const RejectedSamples& r = found.rejected;
   std::printf(
       "  rejected: %zu malformed rows, %llu NaN/Inf, %llu time backwards, %llu saturated, "
@@ -86,11 +94,11 @@ int runCalibrate(const CalibrateArgs& args) {
                  args.method.c_str());
     return 2;
   }
-  if (!(args.scale > 0) || !std::isfinite(args.scale)) {
+  if (!std::isnan(args.scale) && (!(args.scale > 0) || !std::isfinite(args.scale))) {
     std::fprintf(stderr, "icocal calibrate: --scale must be a positive number of units per g\n");
     return 2;
   }
-  if (args.zero.size() != 1 && args.zero.size() != 3) {
+  if (!args.zero.empty() && args.zero.size() != 1 && args.zero.size() != 3) {
     std::fprintf(stderr, "icocal calibrate: --zero takes one value, or three (x y z)\n");
     return 2;
   }
@@ -98,21 +106,58 @@ int runCalibrate(const CalibrateArgs& args) {
     std::fprintf(stderr, "icocal calibrate: --hold, --window and --max-sd must be positive\n");
     return 2;
   }
-  InputUnits units;
-  units.sensitivity = args.scale;
-  units.zero = args.zero.size() == 3 ? Vec3(args.zero[0], args.zero[1], args.zero[2])
-                                     : Vec3::Constant(args.zero[0]);
-  units.range_g = args.range_g;
+  if (!std::isnan(args.rate_hz) && (!(args.rate_hz > 0) || !std::isfinite(args.rate_hz))) {
+    std::fprintf(stderr, "icocal calibrate: --rate must be a positive sample rate in Hz\n");
+    return 2;
+  }
+  const auto time_unit = parseTimeUnit(args.time_unit);
+  if (!time_unit) {
+    std::fprintf(stderr, "icocal calibrate: --time-unit takes s, ms, us or ns, not '%s'\n",
+                 args.time_unit.c_str());
+    return 2;
+  }
+  ReaderOptions read_options;
+  read_options.rate_hz = args.rate_hz;
+  read_options.time_unit = *time_unit;
+  auto reader = RecordingReader::open(args.input, read_options);
+  if (!reader) {
+    std::fprintf(stderr, "icocal calibrate: %s\n", reader.error().message.c_str());
+    return 1;
+  }
+  if (reader->csv() && reader->layout().time_column < 0 &&
+      !std::isfinite(reader->layout().row_rate_hz)) {
+    std::fprintf(stderr,
+                 "icocal calibrate: %s has no time column: give its sample rate with --rate HZ "
+                 "(e.g. --rate 100), or add a column t in seconds\n",
+                 args.input.c_str());
+    return 2;
+  }
+  // The file's own units (an icocal recording's header, a wearable's g) unless an option says.
+  InputUnits units = reader->info().units;
+  std::string units_note;
+  bool from_file = false;
+  if (!std::isnan(args.scale)) {
+    units.sensitivity = args.scale;
+  } else if (units.sensitivity != 1.0) {
+    from_file = true;
+  }
+  if (!args.zero.empty()) {
+    units.zero = args.zero.size() == 3 ? Vec3(args.zero[0], args.zero[1], args.zero[2])
+                                       : Vec3::Constant(args.zero[0]);
+  } else if (!units.zero.isZero()) {
+    from_file = true;
+  }
+  if (!std::isnan(args.range_g)) {
+    units.range_g = args.range_g;
+  } else if (std::isfinite(units.range_g)) {
+    from_file = true;
+  }
+  if (from_file) units_note = " (units from the file)";
   StillnessOptions still;
   still.hold_s = args.hold_s;
   still.window_s = args.window_s;
   still.max_sd_g = args.max_sd_mg / 1000.0;
 
-  auto reader = RecordingReader::open(args.input);
-  if (!reader) {
-    std::fprintf(stderr, "icocal calibrate: %s\n", reader.error().message.c_str());
-    return 1;
-  }
   const StillWindows found =
       findStillWindows([&](Sample& s) { return reader->next(s); }, still, units);
   if (reader->readError()) {
@@ -160,7 +205,7 @@ int runCalibrate(const CalibrateArgs& args) {
     j["still_windows"] = list;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    printReport(args, *reader, found, malformed, result, error);
+    printReport(args, *reader, units, units_note, found, malformed, result, error);
     if (result && !hint.empty()) std::printf("\nwarning: %s\n", hint.c_str());
   }
   if (!result) {
@@ -200,12 +245,19 @@ void addCalibrateCommand(CLI::App& cli, Run& run) {
       "Calibrate from a raw recording: its still windows become free poses (header t,x,y,z or "
       "plain 't x y z' rows)");
   cmd->add_option("--input,-i", args->input, "Recording (CSV or whitespace-separated)")->required();
-  cmd->add_option("--scale", args->scale, "Input units per g (default 1: input in g)");
+  cmd->add_option("--scale", args->scale,
+                  "Input units per g (default: the file's '# sensitivity_per_g:' header, else 1)");
   cmd->add_option("--zero", args->zero,
                   "Zero-g reading in input units, one value or x y z (a 16-bit ADC: 32768)")
       ->expected(1, 3);
-  cmd->add_option("--range", args->range_g, "Full-scale range in g: readings at it are saturated");
-  cmd->add_option("--hold", args->hold_s, "Seconds a pose must be held still (default 2)");
+  cmd->add_option("--range", args->range_g,
+                  "Full-scale range in g: readings at it are saturated (default: the file's)");
+  cmd->add_option("--rate", args->rate_hz,
+                  "Sample rate in Hz of a file without a time column (t = row / rate)");
+  cmd->add_option("--time-unit", args->time_unit,
+                  "Unit of the time column: s, ms, us or ns (default: from its name or values)");
+  cmd->add_option("--hold", args->hold_s,
+                  "Seconds a pose must stay still after the window (default 1 for recordings)");
   cmd->add_option("--window", args->window_s, "Seconds of the motion window (default 0.5)");
   cmd->add_option("--max-sd", args->max_sd_mg, "Per-axis SD under which it is still, mg (13)");
   cmd->add_option("--method", args->method, "geometric (default), closed or recursive");

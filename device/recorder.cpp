@@ -56,7 +56,7 @@ Result<CsvRecorder> CsvRecorder::create(const std::string& path, const DeviceInf
                device.input.zero.z());
   std::fprintf(f, "# range_g: %.9g\n", device.input.range_g);
   std::fprintf(f, "# rate_hz: %.9g\n", device.rate_hz);
-  std::fprintf(f, with_temperature ? "t,x,y,z,temp\n" : "t,x,y,z\n");
+  std::fprintf(f, with_temperature ? "t,x,y,z,temp,flags\n" : "t,x,y,z,flags\n");
   if (std::ferror(f))
     return Error{"cannot write recording '" + path + "': " + std::strerror(errno)};
   return r;
@@ -85,6 +85,11 @@ Status CsvRecorder::write(std::span<const Sample> samples) {
         line += "nan";
       }
     }
+    // SampleFlags (saturated, gap), so that a replay or `calibrate` sees them as recorded.
+    char flags[16];
+    const auto flags_end = std::to_chars(flags, flags + sizeof flags, s.flags).ptr;
+    line += ',';
+    line.append(flags, flags_end);
     line += '\n';
     if (std::fwrite(line.data(), 1, line.size(), file_.get()) != line.size()) {
       return Error{"cannot write recording '" + path_ + "': " + std::strerror(errno) +

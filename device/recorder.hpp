@@ -1,5 +1,6 @@
-// `record`: any source's samples to a CSV file `t,x,y,z[,temp]` whose `#` header comments give
-// the device and its units, so that `replay:FILE` and the calibration tools know what they read.
+// `record`: any source's samples to a CSV file `t,x,y,z[,temp],flags` whose `#` header comments
+// give the device and its units, so that `replay:FILE` and the calibration tools know what they
+// read.
 #pragma once
 
 #include <cstdio>
@@ -18,7 +19,8 @@ namespace icocal {
 /// serial, profile, units, sensitivity_per_g, zero, range_g, rate_hz), then the column header.
 class CsvRecorder {
  public:
-  /// Creates (truncates) the file. with_temperature adds the `temp` column (°C, empty = NaN).
+  /// Creates (truncates) the file. with_temperature adds the `temp` column (°C, "nan" when
+  /// unknown); the last column, `flags`, is the SampleFlags as an unsigned integer.
   static Result<CsvRecorder> create(const std::string& path, const DeviceInfo& device,
                                     bool with_temperature);
   CsvRecorder(CsvRecorder&&) noexcept = default;

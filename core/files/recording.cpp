@@ -712,7 +712,28 @@ Result<std::unique_ptr<CsvReader>> CsvReader::open(const std::string& path,
   if (auto st = r.decideTime(options, where); !st) return st.error();
 
   r.info_.has_temperature = lay.temperature_column >= 0;
-  r.info_.unix_time = false;
+  // From 1973 on (10⁸ s), a time column is Unix time (UTC): `inspect` shows dates.
+  if (lay.time_column >= 0) {
+    const char* p = r.buffer_.get() + r.begin_;
+    const char* end = r.buffer_.get() + r.end_;
+    while (p < end) {
+      const char* nl = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
+      const char* line_end = nl ? nl : end;
+      const char* q = skipBlanks(p, line_end);
+      if (q < line_end && *q != '#') {
+        FieldCursor cursor(q, line_end, lay.delimiter);
+        const char *f = nullptr, *l = nullptr;
+        bool got = false;
+        for (int i = 0; i <= lay.time_column; ++i) got = cursor.next(f, l);
+        double v;
+        if (got && parseDouble(f, trimBlanksBack(f, l), v))
+          r.info_.unix_time = v * lay.time_scale >= 1e8;
+        break;
+      }
+      if (!nl) break;
+      p = nl + 1;
+    }
+  }
   r.info_.description = lay.describe();
   r.counts_.bytes_read = r.bytes_consumed_;
   return owner;

@@ -68,6 +68,7 @@ TEST(Recorder, WritesAHeaderThatReadsBack) {
   Sample b = a;
   b.t = 0.010;
   b.temperature = NAN;
+  b.flags = kSampleSaturated | kSampleSequenceGap;
   ASSERT_TRUE(rec->write(std::vector<Sample>{a, b}).ok());
   ASSERT_TRUE(rec->close().ok());
   EXPECT_EQ(rec->written(), 2u);
@@ -76,7 +77,7 @@ TEST(Recorder, WritesAHeaderThatReadsBack) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_NE(text.str().find("# units: counts"), std::string::npos);
-  EXPECT_NE(text.str().find("t,x,y,z,temp\n0.005000,12,-256,3,24.500\n0.010000,12,-256,3,nan\n"),
+  EXPECT_NE(text.str().find("t,x,y,z,temp,flags\n0.005000,12,-256,3,24.500,0\n0.010000,12,-256,3,nan,3\n"),
             std::string::npos)
       << text.str();
   std::ifstream again(path);
