@@ -8,6 +8,8 @@ add_executable(icocal
   cmd_export.cpp
   cmd_report.cpp
   cmd_calibrate.cpp
+  cmd_inspect.cpp
+  cmd_convert.cpp
   cmd_demo.cpp
 )
 target_link_libraries(icocal PRIVATE icocal_core CLI11::CLI11 icocal_warnings)

@@ -20,6 +20,8 @@ void addInfoCommand(CLI::App& cli, Run& run);
 void addExportCommand(CLI::App& cli, Run& run);
 void addReportCommand(CLI::App& cli, Run& run);
 void addCalibrateCommand(CLI::App& cli, Run& run);
+void addInspectCommand(CLI::App& cli, Run& run);
+void addConvertCommand(CLI::App& cli, Run& run);
 void addDemoCommand(CLI::App& cli, Run& run);
 
 }  // namespace icocal::cli

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   icocal::cli::addExportCommand(cli, run);
   icocal::cli::addReportCommand(cli, run);
   icocal::cli::addCalibrateCommand(cli, run);
+  icocal::cli::addInspectCommand(cli, run);
+  icocal::cli::addConvertCommand(cli, run);
   icocal::cli::addDemoCommand(cli, run);
 
   CLI11_PARSE(cli, argc, argv);
