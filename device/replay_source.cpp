@@ -1,6 +1,7 @@
 // The `replay:FILE` source: a recording (core/files/recording.hpp) played at its own pace, scaled,
 // or as fast as possible. Device identity and units come from the `# key: value` header
-// comments that `record` writes (device/recorder.hpp); without them the units are unknown.
+// comments that `record` writes (device/recorder.hpp), or from a wearable's own file (.cwa,
+// .gt3x, GENEActiv .bin: any format RecordingReader opens, in g); otherwise they are unknown.
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -34,6 +35,19 @@ class ReplaySource final : public ImuSource {
     reader_.emplace(std::move(reader).value());
     std::ifstream in(path_);
     RecordingHeader header = readRecordingHeader(in);
+    const RecordingInfo& recorded = reader_->info();
+    if (!header.found && recorded.format != RecordingFormat::kCsv) {
+      // A wearable's own file (.cwa, .gt3x, GENEActiv .bin): its reader gives g and says what
+      // the device was.
+      info_.name = (recorded.device.empty() ? std::string("recording") : recorded.device) +
+                   (recorded.serial.empty() ? "" : " " + recorded.serial) + " (replay of " + path_ +
+                   ")";
+      info_.serial = recorded.serial;
+      info_.units = "g";
+      info_.input = recorded.units;
+      info_.input.range_g = recorded.range_g;
+      if (std::isfinite(recorded.rate_hz)) info_.rate_hz = recorded.rate_hz;
+    }
     if (header.found) {
       const Transport replayed = info_.transport;
       info_ = header.info;
