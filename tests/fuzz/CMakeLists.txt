@@ -48,3 +48,7 @@ foreach(t fuzz_gt3x fuzz_geneactiv)
 endforeach()
 target_sources(fuzz_gt3x PRIVATE ${PROJECT_SOURCE_DIR}/core/files/gt3x_reader.cpp)
 target_sources(fuzz_geneactiv PRIVATE ${PROJECT_SOURCE_DIR}/core/files/geneactiv_reader.cpp)
+# The .cwa reader, seeded with the head of each shared .cwa sample file.
+icocal_add_fuzzer(fuzz_cwa fuzz_cwa.cpp SEEDS ${seeds}/cwa LIBS icocal_core)
+target_sources(fuzz_cwa PRIVATE ${PROJECT_SOURCE_DIR}/core/files/cwa_reader.cpp
+                                ${PROJECT_SOURCE_DIR}/core/files/cwa_format.cpp)
