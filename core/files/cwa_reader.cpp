@@ -67,7 +67,12 @@ Result<std::unique_ptr<CwaReader>> CwaReader::open(const std::string& path,
   struct stat st {};
   if (::fstat(r->fd_, &st) == 0 && S_ISREG(st.st_mode))
     r->counts_.total_bytes = std::uint64_t(st.st_size);
-  r->chunk_.resize(kChunkBytes);
+  // A small file needs no more than its size (at least the header and two blocks, so that a
+  // file still being written is read the same way); a large one or a pipe gets kChunkBytes.
+  const std::uint64_t total = r->counts_.total_bytes;
+  r->chunk_.resize(total == 0 ? kChunkBytes
+                              : std::size_t(std::clamp<std::uint64_t>(
+                                    total, cwa::kHeaderBytes + 2 * cwa::kBlockBytes, kChunkBytes)));
   if (!r->refill() && r->read_error_) return *r->read_error_;
   const std::size_t have = r->chunk_end_;
   const unsigned char* h = r->chunk_.data();
