@@ -171,7 +171,7 @@ bool Session::feed(const Sample& sample) {
   if (snapshot_.target_captured[static_cast<std::size_t>(nearest.target)]) return false;
   Observation o = detector_.currentRun();
   o.target = nearest.target;
-  detector_.markCaptured();
+  markRunCaptured();
   (void)capture(o);  // a journal failure is shown in the snapshot; the pose is kept
   return true;
 }
@@ -207,13 +207,31 @@ Result<std::size_t> Session::captureNow() {
     }
     o.target = nearest.target;
   }
-  detector_.markCaptured();
+  markRunCaptured();
   return capture(o);
+}
+
+void Session::markRunCaptured() {
+  detector_.markCaptured();
+  run_capture_ = observations_.size();  // the index capture() is about to give the pose
+}
+
+// Pose `index` was removed: when it was the one taken from the hold still going on, that hold
+// may be captured again (an undo right after a capture, then Space, must work).
+void Session::removed(std::size_t index) {
+  if (!run_capture_) return;
+  if (*run_capture_ == index) {
+    run_capture_.reset();
+    if (detector_.runCaptured()) detector_.releaseCapture();
+  } else if (*run_capture_ > index) {
+    --*run_capture_;
+  }
 }
 
 Status Session::undo() {
   if (observations_.empty()) return Error{"Nothing to undo: no pose is captured."};
   observations_.pop_back();
+  removed(observations_.size());
   const Status st = record(JournalOp::kUndo, nullptr, kFreePose);
   recompute();
   return st;
@@ -226,6 +244,7 @@ Status Session::retake(int target) {
   const auto i = capturedIndexOf(target);
   if (!i) return Error{targetName(target) + " is not captured: there is nothing to retake."};
   observations_.erase(observations_.begin() + static_cast<std::ptrdiff_t>(*i));
+  removed(static_cast<std::size_t>(*i));
   const Status st = record(JournalOp::kRetake, nullptr, target);
   recompute();
   return st;
@@ -233,6 +252,8 @@ Status Session::retake(int target) {
 
 Status Session::clear() {
   observations_.clear();
+  run_capture_.reset();
+  if (detector_.runCaptured()) detector_.releaseCapture();
   const Status st = record(JournalOp::kClear, nullptr, kFreePose);
   recompute();
   return st;

@@ -185,6 +185,8 @@ class Session {
   Status record(JournalOp op, const Observation* observation, int target);
   Result<std::size_t> capture(Observation observation);
   std::optional<int> capturedIndexOf(int target) const;
+  void markRunCaptured();
+  void removed(std::size_t index);
 
   SensorIdentity device_;
   SessionOptions options_;
@@ -193,7 +195,8 @@ class Session {
   std::unique_ptr<Journal> journal_;
   SessionSnapshot snapshot_;
   std::uint64_t received_ = 0;
-  std::uint64_t checked_revision_ = 0;  // poses revision at the last auto-capture check
+  std::uint64_t checked_revision_ = 0;      // poses revision at the last auto-capture check
+  std::optional<std::size_t> run_capture_;  // index of the pose taken from the current run
 };
 
 }  // namespace icocal

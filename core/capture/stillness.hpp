@@ -104,6 +104,9 @@ class StillnessDetector {
   bool runCaptured() const { return run_captured_; }
   /// Marks the current run as used so the same hold is not captured twice.
   void markCaptured() { run_captured_ = true; }
+  /// The capture taken from the current run was removed (undo, retake, clear): the same hold
+  /// may be captured again.
+  void releaseCapture() { run_captured_ = false; }
 
   /// Forgets the window and the run (not the counters).
   void reset();

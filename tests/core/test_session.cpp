@@ -189,6 +189,51 @@ TEST(Session, ManualCaptureTakesTheStillWindowAnywhere) {
   EXPECT_EQ(session.observations()[1].target, 6);
 }
 
+// Issue 14 item 2: after Backspace the screen said "ready" but Space answered "This hold is
+// already captured": the pose just removed still marked the hold as used.
+TEST(Session, AHoldWhosePoseWasUndoneOrRetakenCanBeCapturedAgain) {
+  const auto sensor = SimulatedSensor::adxl345(11);
+  SessionOptions so;
+  so.mode = CaptureMode::kManual;
+  Session session(identityOf(sensor), so);
+  std::mt19937_64 rng(3);
+  const Vec3 target = icosahedronTargets()[4];
+  double t = 0.0;
+  for (int k = 0; k < 300; ++k, t += 0.01) session.feed(sensor.read(target, t, rng));
+  ASSERT_TRUE(session.captureNow());
+  EXPECT_FALSE(session.captureNow());  // the same hold twice: refused
+  ASSERT_TRUE(session.undo());
+  auto again = session.captureNow();  // the hold goes on; its pose is gone: capture it again
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(session.observations().size(), 1u);
+  EXPECT_EQ(session.observations()[0].target, 4);
+  ASSERT_TRUE(session.retake(4));
+  ASSERT_TRUE(session.captureNow());
+  ASSERT_TRUE(session.clear());
+  ASSERT_TRUE(session.captureNow());
+
+  // Auto mode: the undone pose is taken again by itself while the hold goes on.
+  session.setMode(CaptureMode::kAuto);
+  ASSERT_TRUE(session.undo());
+  int captures = 0;
+  for (int k = 0; k < 50; ++k, t += 0.01)
+    captures += session.feed(sensor.read(target, t, rng)) ? 1 : 0;
+  EXPECT_EQ(captures, 1);
+  EXPECT_EQ(session.observations().size(), 1u);
+
+  // Undoing an older pose does not free the hold that is still captured.
+  const Vec3 other = icosahedronTargets()[0];
+  for (int k = 0; k < 100; ++k, t += 0.01) {
+    const double u = k / 100.0;
+    session.feed(sensor.read((target * (1 - u) + other * u).normalized(), t, rng));
+  }
+  for (int k = 0; k < 300; ++k, t += 0.01) session.feed(sensor.read(other, t, rng));
+  ASSERT_EQ(session.observations().size(), 2u);  // auto-captured target 1
+  session.setMode(CaptureMode::kManual);
+  ASSERT_TRUE(session.retake(4));      // the first pose, not this hold's
+  EXPECT_FALSE(session.captureNow());  // this hold's pose is still there
+}
+
 TEST(Session, AnOutlierPoseIsFlaggedAndBlocksTheVerdict) {
   const auto sensor = SimulatedSensor::adxl345(11);
   TourOptions options;
