@@ -1,4 +1,5 @@
-// `icocal report --cal FILE --out report.html`: a printable, self-contained HTML report.
+// `icocal report --cal FILE --out report.html [--operator NAME] [--asset ID] [--notes TEXT]`:
+// a printable, self-contained HTML report of at most two pages, with a signature line.
 #include <cstdio>
 #include <memory>
 
@@ -12,6 +13,7 @@ namespace {
 struct ReportArgs {
   std::string calibration;
   std::string out;
+  ReportRecord record;
 };
 
 int runReport(const ReportArgs& args) {
@@ -21,7 +23,9 @@ int runReport(const ReportArgs& args) {
     return 1;
   }
   const std::string name = args.calibration.substr(args.calibration.find_last_of('/') + 1);
-  if (auto s = writeTextFileAtomically(args.out, calibrationReportHtml(*cal, name)); !s) {
+  if (auto s =
+          writeTextFileAtomically(args.out, calibrationReportHtml(*cal, name, {}, args.record));
+      !s) {
     std::fprintf(stderr, "icocal report: %s\n", s.error().message.c_str());
     return 1;
   }
@@ -38,6 +42,10 @@ void addReportCommand(CLI::App& cli, Run& run) {
   auto* cmd = cli.add_subcommand("report", "Write a printable HTML report of a calibration file");
   cmd->add_option("--cal,-c", args->calibration, "Calibration file (*.icocal.json)")->required();
   cmd->add_option("--out,-o", args->out, "HTML file to write")->required();
+  cmd->add_option("--operator", args->record.operator_name,
+                  "who calibrated (printed on the report)");
+  cmd->add_option("--asset", args->record.asset, "the device's asset number in the inventory");
+  cmd->add_option("--notes", args->record.notes, "notes for the record");
   cmd->callback([&run, args] { run = [args] { return runReport(*args); }; });
 }
 

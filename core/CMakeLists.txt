@@ -20,6 +20,7 @@ add_library(icocal_core STATIC
   files/calibration_file.cpp
   files/export.cpp
   files/report.cpp
+  files/report_figures.cpp
   files/fit_json.cpp
   files/format_reader.cpp
   files/cwa_format.cpp

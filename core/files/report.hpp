@@ -16,8 +16,19 @@ namespace icocal {
 /// Outliers are not judged: the file does not keep leave-one-out fits.
 Verdict judgeCalibration(const CalibrationFile& file, const VerdictThresholds& thresholds = {});
 
-/// The report page. `source_name` (the file name, shown on the page) may be empty.
+/// What a clinical record needs beside the figures: who calibrated, which device (the asset
+/// number of the clinic's inventory), and notes. Empty fields are printed as blank lines to
+/// fill in by hand; the report always ends with a signature line.
+struct ReportRecord {
+  std::string operator_name;
+  std::string asset;
+  std::string notes;
+};
+
+/// The report page: at most two A4 pages. `source_name` (the file name, shown on the page)
+/// may be empty.
 std::string calibrationReportHtml(const CalibrationFile& file, const std::string& source_name = "",
-                                  const VerdictThresholds& thresholds = {});
+                                  const VerdictThresholds& thresholds = {},
+                                  const ReportRecord& record = {});
 
 }  // namespace icocal

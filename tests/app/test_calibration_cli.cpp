@@ -252,9 +252,14 @@ TEST_F(CalibrationCli, ReportLoadsInHeadlessChromiumAndPrintsToPdf) {
   ASSERT_FALSE(chromium.empty()) << "chromium not found at configure time: install Debian's "
                                     "chromium package (scripts/setup)";
   const std::string html = path("report.html");
-  auto r = icocal("report --cal " + kGolden + " --out " + html);
+  auto r = icocal("report --cal " + kGolden + " --out " + html +
+                  " --operator 'A. Nurse' --asset 'INV-0042' --notes 'left wrist <strap>'");
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string page = slurp(html);
+  EXPECT_NE(page.find("A. Nurse"), std::string::npos);
+  EXPECT_NE(page.find("INV-0042"), std::string::npos);
+  EXPECT_NE(page.find("left wrist &lt;strap&gt;"), std::string::npos);  // escaped
+  EXPECT_NE(page.find("Signature of the operator"), std::string::npos);
   EXPECT_EQ(page.find("<link"), std::string::npos);  // self-contained
   EXPECT_EQ(page.find(" src="), std::string::npos);
   EXPECT_NE(page.find("ADXL345 wrist &quot;left&quot;"), std::string::npos);
@@ -285,6 +290,13 @@ TEST_F(CalibrationCli, ReportLoadsInHeadlessChromiumAndPrintsToPdf) {
   const std::string bytes = slurp(pdf);
   EXPECT_EQ(bytes.substr(0, 5), "%PDF-");
   EXPECT_GT(bytes.size(), 10000u);
+  // Two A4 pages at most (issue 14: it was three, the third nearly empty). Chromium writes
+  // one "/Type /Page" dictionary per page (and "/Type /Pages" for the tree).
+  std::size_t pages = 0;
+  for (std::size_t at = 0; (at = bytes.find("/Type /Page", at)) != std::string::npos; ++at)
+    if (bytes.compare(at, 12, "/Type /Pages") != 0) ++pages;
+  EXPECT_GE(pages, 1u);
+  EXPECT_LE(pages, 2u);
 }
 
 TEST_F(CalibrationCli, ReportRefusesAnInvalidFile) {
