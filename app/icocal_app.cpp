@@ -35,6 +35,11 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   cli.add_option("--msaa", o.msaa_samples, "multisampling of the 3D views: 1 (off), 2, 4 or 8")
       ->check(CLI::IsMember({1, 2, 4, 8}));
+  cli.add_flag("--trace", o.trace,
+               "print notices, captures and the rectangles of named widgets to stdout (tests)");
+  cli.add_option("--shot-dir", o.shot_dir, "on SIGUSR1, write the next frame to DIR/shot-N.png");
+  cli.add_option("--layout-report", o.layout_report,
+                 "with --screenshot: write what text is cut or overlaps in the last frame");
   CLI11_PARSE(cli, argc, argv);
   if (!size.empty()) {
     int w = 0, h = 0;

@@ -51,6 +51,14 @@ add_library(icocal_ui STATIC
   theme.cpp
   input.cpp
   sphere_model.cpp
+  source_link.cpp
+  session_keeper.cpp
+  export_actions.cpp
+  demo_mode.cpp
+  held_sensor.cpp
+  file_dialog.cpp
+  plain_errors.cpp
+  layout_check.cpp
   capture_controller.cpp
   widgets.cpp
   menu_bar.cpp

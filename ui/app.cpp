@@ -1,6 +1,8 @@
 #include "ui/app.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -8,6 +10,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <csignal>
 
 #include <unistd.h>
 
@@ -25,8 +29,10 @@
 #include "ui/gl.hpp"
 #include "ui/gl_renderer.hpp"
 #include "ui/input.hpp"
+#include "ui/layout_check.hpp"
 #include "ui/panels.hpp"
 #include "ui/theme.hpp"
+#include "ui/widgets.hpp"
 
 namespace icocal::ui {
 
@@ -36,6 +42,9 @@ using Clock = std::chrono::steady_clock;
 
 /// Frames --bench-frames runs before it starts counting (shader JIT, font upload).
 constexpr int kBenchWarmUpFrames = 10;
+
+/// Set by SIGUSR1: write the next frame to --shot-dir.
+volatile std::sig_atomic_t g_shot_requested = 0;
 
 /// Set by GLFW callbacks: something happened that may change the picture.
 struct InputFlag {
@@ -98,6 +107,11 @@ class App {
   Status initialiseWindow();
   void loadSettings();
   void saveSettingsIfNeeded();
+  void saveSettingsIfChanged();
+  void trace();
+  float scaleForWindow() const;
+  void followWindowScale();
+  void shotIfRequested();
   bool waitForEvents();
   void frame();
   std::optional<int> benchFrame(Clock::time_point frame_start);
@@ -123,6 +137,17 @@ class App {
   double bench_cpu_start_ = 0.0;
   Clock::time_point idle_start_;
   int idle_frames_start_ = 0;
+  std::string saved_settings_;  ///< the settings text last written
+  Clock::time_point settings_checked_ = Clock::now();
+  // --trace: what was printed last.
+  std::string traced_notice_;
+  std::vector<std::pair<std::string, Rect>> traced_probes_;
+  std::size_t traced_poses_ = ~std::size_t{0};
+  std::string traced_arcball_;
+  double traced_verify_t_ = -1.0;
+  int shots_ = 0;
+  FrameLayout layout_;
+  float base_scale_ = 1.0f;  ///< the monitor's content scale (or the setting)
 };
 
 App::~App() {
@@ -159,6 +184,91 @@ void App::saveSettingsIfNeeded() {
   glfwGetWindowPos(window_, &s.window_x, &s.window_y);
   if (auto st = saveSettings(s, settings_path_); !st)
     std::fprintf(stderr, "icocal-app: %s\n", st.error().message.c_str());
+  saved_settings_ = settingsText(s);
+}
+
+void App::saveSettingsIfChanged() {
+  // Written when they change (checked twice a second), not only on a clean quit: after a
+  // crash or a kill the window, the guide and the choices come back as they were.
+  if (settings_path_.empty() || window_ == nullptr) return;
+  const auto now = Clock::now();
+  if (now - settings_checked_ < std::chrono::milliseconds(500)) return;
+  settings_checked_ = now;
+  Settings& s = state_.settings;
+  glfwGetWindowSize(window_, &s.window_width, &s.window_height);
+  glfwGetWindowPos(window_, &s.window_x, &s.window_y);
+  if (settingsText(s) != saved_settings_) saveSettingsIfNeeded();
+}
+
+float App::scaleForWindow() const {
+  // Text and spacing follow the window as well as the monitor: a window of 1280 × 800 logical
+  // pixels is the design size; smaller ones shrink to 0.8, larger ones grow (up to 3×, 4K).
+  int w = 0, h = 0;
+  glfwGetWindowSize(window_, &w, &h);
+  if (w <= 0 || h <= 0) return base_scale_;
+  const float fit =
+      std::clamp(std::min(w / base_scale_ / 1280.0f, h / base_scale_ / 800.0f), 0.8f, 3.0f);
+  return std::round(base_scale_ * fit * 20.0f) / 20.0f;  // steps of 5 %: no churn on resize
+}
+
+void App::followWindowScale() {
+  const float wanted = scaleForWindow();
+  if (std::abs(wanted - state_.scale) < 0.01f) return;
+  state_.scale = wanted;
+  ImGui::GetStyle() = ImGuiStyle();
+  applyTheme(wanted);
+  ImGui::GetIO().Fonts->Clear();
+  loadFonts(wanted);
+  ImGui_ImplOpenGL3_DestroyFontsTexture();
+  ImGui_ImplOpenGL3_CreateFontsTexture();
+}
+
+void App::trace() {
+  if (!options_.trace) return;
+  if (state_.notice != traced_notice_) {
+    traced_notice_ = state_.notice;
+    if (!traced_notice_.empty()) std::printf("notice %s\n", traced_notice_.c_str());
+  }
+  for (const auto& [name, r] : state_.probes) {
+    bool same = false;
+    for (const auto& [n, q] : traced_probes_)
+      same = same || (n == name && q.x == r.x && q.y == r.y && q.w == r.w && q.h == r.h);
+    if (!same) std::printf("rect %s %.0f %.0f %.0f %.0f\n", name.c_str(), r.x, r.y, r.w, r.h);
+  }
+  traced_probes_ = state_.probes;
+  if (state_.hand.held || state_.hand.touring) {
+    char arcball[96];
+    std::snprintf(arcball, sizeof arcball, "arcball %.3f %.3f %.3f", state_.hand.centre.x,
+                  state_.hand.centre.y, state_.hand.radius);
+    if (arcball != traced_arcball_) {
+      traced_arcball_ = arcball;
+      std::printf("%s\n", arcball);
+    }
+  }
+  const std::size_t poses = state_.snapshot.poses.size();
+  if (poses != traced_poses_) {
+    traced_poses_ = poses;
+    std::printf("poses %zu\n", poses);
+  }
+  if (state_.loaded && std::isfinite(state_.loaded->live_norm_g) &&
+      state_.time_s - traced_verify_t_ >= 0.5) {
+    traced_verify_t_ = state_.time_s;
+    std::printf("verify %.5f\n", state_.loaded->live_norm_g);
+  }
+  std::fflush(stdout);
+}
+
+void App::shotIfRequested() {
+  if (!g_shot_requested || options_.shot_dir.empty()) return;
+  g_shot_requested = 0;
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(window_, &w, &h);
+  const std::string path = options_.shot_dir + "/shot-" + std::to_string(++shots_) + ".png";
+  if (auto st = writeScreenshot(path, w, h); !st)
+    std::fprintf(stderr, "icocal-app: %s\n", st.error().message.c_str());
+  else
+    std::printf("screenshot %s\n", path.c_str());
+  std::fflush(stdout);
 }
 
 Status App::initialiseWindow() {
@@ -194,6 +304,8 @@ Status App::initialiseWindow() {
   state_.scale =
       state_.settings.ui_scale > 0.0f ? state_.settings.ui_scale : std::max(xscale, 1.0f);
   if (headless()) state_.scale = 1.0f;
+  base_scale_ = state_.scale;
+  state_.scale = scaleForWindow();
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -254,16 +366,21 @@ void App::frame() {
   state_.time_s = std::chrono::duration<double>(Clock::now() - start_).count();
   capture_->poll(state_);  // hot-plug: the source list refreshes every 2 s, streaming or not
   capture_->update(state_);
+  followWindowScale();
   ImGui_ImplOpenGL3_NewFrame();
   ImGui_ImplGlfw_NewFrame();
   ImGui::NewFrame();
+  state_.probes.clear();
+  framePanels().clear();
   collectShortcuts(state_);
   const ImGuiIO& io = ImGui::GetIO();
   state_.layout = computeLayout(io.DisplaySize.x, io.DisplaySize.y, ImGui::GetFrameHeight(),
                                 state_.scale, state_.settings);
   for (auto& panel : panels_) panel->draw(state_);
   capture_->apply(state_);
+  trace();
   ImGui::Render();
+  if (!options_.layout_report.empty()) layout_ = collectLayout(framePanels());
   int fb_w = 0, fb_h = 0;
   glfwGetFramebufferSize(window_, &fb_w, &fb_h);
   glViewport(0, 0, fb_w, fb_h);
@@ -336,6 +453,19 @@ std::optional<int> App::screenshotFrame() {
   }
   std::printf("screenshot %s (%dx%d, %d frames)\n", options_.screenshot_path.c_str(), w, h,
               frames_);
+  if (!options_.layout_report.empty()) {
+    std::FILE* out = std::fopen(options_.layout_report.c_str(), "w");
+    if (!out) {
+      std::fprintf(stderr, "icocal-app: cannot write %s\n", options_.layout_report.c_str());
+      return 1;
+    }
+    const auto problems = checkLayout(layout_);
+    for (const std::string& p : problems) std::fprintf(out, "problem %s\n", p.c_str());
+    if (problems.empty())
+      std::fprintf(out, "layout ok: %zu glyphs in %zu panels, scale %.2f\n", layout_.glyphs.size(),
+                   layout_.panels.size(), state_.scale);
+    std::fclose(out);
+  }
   // Where the sphere view's image is, so a test can find the markers with the camera math.
   const Rect& v = state_.sphere_image_rect;
   std::printf("sphere view %.0f,%.0f %.0fx%.0f\n", v.x, v.y, v.w, v.h);
@@ -366,6 +496,8 @@ int App::run() {
     std::fprintf(stderr, "icocal-app: %s\n", st.error().message.c_str());
     return 1;
   }
+  if (!options_.shot_dir.empty()) std::signal(SIGUSR1, [](int) { g_shot_requested = 1; });
+  if (!settings_path_.empty()) saved_settings_ = settingsText(state_.settings);
   capture_ = std::make_unique<CaptureController>(options_, state_);
   if (auto st = capture_->start(state_); !st) {
     std::fprintf(stderr, "icocal-app: %s\n", st.error().message.c_str());
@@ -380,7 +512,9 @@ int App::run() {
     // benchmark counts the swap.
     if (!options_.screenshot_path.empty())
       if (auto exit_status = screenshotFrame()) return *exit_status;
+    shotIfRequested();
     glfwSwapBuffers(window_);
+    saveSettingsIfChanged();
     if (options_.bench_frames > 0)
       if (auto exit_status = benchFrame(t0)) return *exit_status;
   }

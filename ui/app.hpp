@@ -23,6 +23,9 @@ struct AppOptions {
   double idle_report_s = 0.0;  ///< >0: idle that long with nothing changing, print CPU use, exit
   int demo_samples_per_frame = 0;  ///< demo tour speed; 0: 50 headless, 8 interactive
   int msaa_samples = 4;            ///< multisampling of the 3D views (1 = off)
+  bool trace = false;         ///< print notices, named widget rectangles and captures to stdout
+  std::string shot_dir;       ///< SIGUSR1 writes the next frame to DIR/shot-N.png
+  std::string layout_report;  ///< with --screenshot: check the last frame's text (layout_check)
 };
 
 /// Runs the app; returns the process exit status (0 on success, 1 with a message on stderr).

@@ -9,7 +9,9 @@
 
 #include "core/capture/session.hpp"
 #include "core/files/calibration_file.hpp"
+#include "core/files/report.hpp"
 #include "ui/heat_map.hpp"
+#include "ui/held_sensor.hpp"
 #include "ui/layout.hpp"
 #include "ui/settings.hpp"
 #include "ui/shortcuts.hpp"
@@ -52,8 +54,40 @@ struct DeviceStatusView {
   std::size_t recorded = 0;
 };
 
+/// A session set aside (File → Recent sessions).
+struct RecentSession {
+  std::string path;
+  std::string label;  ///< "ADXL345 (sim-1) · 7 poses · 2026-12-16 04:12"
+};
+
+/// A question the app asks before it does something that cannot be undone on a click.
+struct Confirmation {
+  std::string title;     ///< window title
+  std::string question;  ///< what will happen, in plain words
+  std::string yes;       ///< the button that does it
+  Request on_yes;        ///< what is requested when the user says yes
+};
+
+/// A path typed by hand where the desktop has no file dialog (zenity or kdialog).
+struct PathPrompt {
+  std::string title;
+  std::string path;                      ///< pre-filled
+  Action action = Action::kOpenSession;  ///< requested with the path typed
+  int index = -1;
+};
+
+/// Why live data is not live: "" while the source streams, else a short reason for the
+/// greyed gauge, tilt table and device view.
+inline std::string staleReason(const DeviceStatusView& d) {
+  if (!d.connected) return "No sensor connected: connect one in the Device panel.";
+  if (d.status == "ended") return "The recording has ended: these are its last values.";
+  if (d.status == "disconnected") return "The sensor was unplugged: these are its last values.";
+  if (d.status == "failed") return "The sensor stopped with an error (Device panel).";
+  return "";
+}
+
 /// Formats of the Export panel.
-enum class ExportFormat { kCalibrationFile = 0, kCHeader = 1, kObservationsCsv = 2 };
+enum class ExportFormat { kCalibrationFile = 0, kCHeader = 1, kObservationsCsv = 2, kReport = 3 };
 
 /// A calibration loaded from a file to check it live.
 struct LoadedCalibration {
@@ -69,6 +103,20 @@ struct ViewBlit {
   std::uint32_t framebuffer = 0;
   int width = 0, height = 0;  ///< image size (framebuffer pixels)
   Rect rect;                  ///< where, in window coordinates
+};
+
+/// The simulated sensor in the user's hand: what the device view's drag and the keys did this
+/// frame (the controller turns the sensor after the panels are drawn).
+struct HandInput {
+  bool held = false;         ///< set by the controller: the simulator is connected and held by hand
+  bool touring = false;      ///< set by the controller: the simulator plays its demo tour
+  bool drag_begin = false;   ///< the drag started this frame
+  bool drag_active = false;  ///< a drag is going on
+  ViewPoint press, now;      ///< where it started and where the pointer is (window px)
+  ViewPoint centre;          ///< the arcball: the live body's centre on screen…
+  double radius = 0.0;       ///< …and its radius (px)
+  Mat3 world_to_camera = Mat3::Identity();        ///< the device view's camera
+  std::vector<std::pair<TurnKey, double>> turns;  ///< key presses this frame, step in degrees
 };
 
 /// Everything the panels read and the requests they make.
@@ -87,15 +135,31 @@ struct AppState {
   std::string export_message;  ///< result of the last save
   bool export_ok = false;
   std::string default_export_stem;  ///< device_serial_date
+  std::string export_directory;     ///< where exports go unless the user chose another folder
+  std::string export_path;          ///< the Export panel's path (Ctrl+S saves there)
+  ExportFormat export_format = ExportFormat::kCalibrationFile;
+  ReportRecord report_record;   ///< operator, asset number and notes printed on the report
+  std::string last_saved_path;  ///< absolute path of the last file saved
+  std::string chosen_path;      ///< a path the file dialog gave for the Export panel…
+  std::uint64_t chosen_path_revision = 0;  ///< …changed each time it gives one
+  std::string verify_path;                 ///< pre-fills Verify (the calibration just saved)…
+  std::uint64_t verify_path_revision = 0;  ///< …changed each time
+  std::optional<PathPrompt> path_prompt;   ///< a typed-path window is open
+  std::string load_message;                ///< why the last Load failed ("" when it did not)
 
   SphereModel sphere;
   HeatMap heat;                       ///< cached heat map of sphere.design
   std::uint64_t design_revision = 0;  ///< changes whenever sphere.design changes
   std::uint64_t heat_revision = ~std::uint64_t{0};
 
-  std::vector<Request> requests;     ///< made this frame (shortcuts and buttons)
-  std::vector<ViewBlit> view_blits;  ///< 3D images to copy onto the window this frame
-  Rect sphere_image_rect;            ///< where the sphere view drew its image (window px)
+  HandInput hand;  ///< the held simulator's input this frame
+  /// Named widgets' rectangles this frame (window px), for --trace and the layout tests.
+  std::vector<std::pair<std::string, Rect>> probes;
+  std::vector<Request> requests;               ///< made this frame (shortcuts and buttons)
+  std::vector<ViewBlit> view_blits;            ///< 3D images to copy onto the window this frame
+  Rect sphere_image_rect;                      ///< where the sphere view drew its image (window px)
+  std::optional<Confirmation> confirm;         ///< asked in a modal window, then cleared
+  std::vector<RecentSession> recent_sessions;  ///< refreshed when the File menu opens
   bool show_help = false;
   bool show_guide = false;
   bool animating = false;  ///< a panel wants the next frame soon (drag, streaming)

@@ -1,37 +1,36 @@
 // Connects the sample stream (a device source, or the fast-forwarded demo tour) to the
 // capture session on the UI thread, carries out the panels' requests, and turns the
-// session's snapshot into what the views draw. Source reader threads only fill their ring
-// buffer; everything here runs on the UI thread, once per frame. No GL or ImGui in here, so
-// the capture flow is tested without a window.
+// session's snapshot into what the views draw. The concerns are units of their own:
+// ui/source_link.hpp (connecting, the device list, recording), ui/session_keeper.hpp (the
+// session and its journal), ui/export_actions.hpp (export and load), ui/demo_mode.hpp (the
+// demo tour). Everything here runs on the UI thread, once per frame. No GL or ImGui in here,
+// so the capture flow is tested without a window.
 #pragma once
 
 #include <chrono>
 #include <deque>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/capture/session.hpp"
-#include "core/capture/simulator.hpp"
 #include "core/model/result.hpp"
 #include "ui/app.hpp"
 #include "ui/app_state.hpp"
-
-namespace icocal {
-class ImuSource;
-class CsvRecorder;
-}  // namespace icocal
+#include "ui/demo_mode.hpp"
+#include "ui/export_actions.hpp"
+#include "ui/file_dialog.hpp"
+#include "ui/held_sensor.hpp"
+#include "ui/session_keeper.hpp"
+#include "ui/source_link.hpp"
 
 namespace icocal::ui {
 
 /// The capture flow of the app.
 class CaptureController {
  public:
-  /// Samples fed per frame by the demo tour: 0.5 s of the 100 Hz stream when headless.
-  static constexpr int kDemoSamplesPerFrameHeadless = 50;
-  /// …and 8 (about 5× real time at 60 frames/s) when a person watches.
-  static constexpr int kDemoSamplesPerFrameInteractive = 8;
+  static constexpr int kDemoSamplesPerFrameHeadless = DemoTour::kSamplesPerFrameHeadless;
+  static constexpr int kDemoSamplesPerFrameInteractive = DemoTour::kSamplesPerFrameInteractive;
 
   CaptureController(const AppOptions& options, AppState& state);
   ~CaptureController();
@@ -53,39 +52,39 @@ class CaptureController {
   /// The demo tour has played to its end and its samples are all fed.
   bool demoFinished() const;
   /// The session (for tests).
-  Session& session() { return session_; }
+  Session& session() { return keeper_.session(); }
 
  private:
   void carryOut(const Request& r, AppState& state);
-  Status connect(const std::string& spec, AppState& state);
-  void disconnect(AppState& state);
+  void carryOutSession(const Request& r, AppState& state);
+  Status connect(const std::string& spec, AppState& state, bool confirmed = false);
   void useDevice(const SensorIdentity& device, AppState& state);
-  void feed(const Sample* samples, std::size_t count, AppState& state);
+  void feed(std::span<const Sample> samples);
   void refresh(AppState& state);
-  void refreshDeviceStatus(AppState& state);
   void refreshSources(AppState& state);
-  Status exportTo(const std::string& path, ExportFormat format, AppState& state);
+  void moveHand(AppState& state);
+  void exportTo(const std::string& path, ExportFormat format, AppState& state);
+  void load(const std::string& path, AppState& state);
+  void browse(const DialogRequest& request, Action then, int index, AppState& state);
+  void pollDialog(AppState& state);
 
   AppOptions options_;
-  Session session_;
-  std::string journal_path_;  ///< "" when not journaling
-  std::unique_ptr<SimulatedTour> demo_;
-  bool demo_done_ = false;
-  int demo_samples_per_frame_ = kDemoSamplesPerFrameInteractive;
-  std::unique_ptr<ImuSource> source_;
-  std::unique_ptr<CsvRecorder> recorder_;
+  SessionKeeper keeper_;
+  SourceLink link_;
+  std::unique_ptr<DemoTour> demo_;
+  HeldSensor hand_;  ///< the simulator in the user's hand (when the source is the simulator)
+  Eigen::Quaterniond press_pose_ = Eigen::Quaterniond::Identity();  ///< hand at drag start
+  bool dragging_ = false;
+  FileDialog dialog_;
+  Action dialog_then_ = Action::kExport;  ///< what the dialog's answer is for…
+  int dialog_index_ = -1;                 ///< …and its argument
+  bool touring_ = false;  ///< the simulator plays its demo tour instead of being held
   std::vector<Sample> buffer_;
   std::deque<std::pair<double, Vec3>> trail_;  ///< (stream time, live direction)
   double trail_last_t_ = -1e300;
   std::deque<Sample> recent_raw_;  ///< last samples, for the loaded calibration's live |a|
   std::uint64_t last_revision_ = ~std::uint64_t{0};
-  std::chrono::steady_clock::time_point rate_start_ = std::chrono::steady_clock::now();
-  std::uint64_t rate_samples_ = 0;
   std::chrono::steady_clock::time_point last_enumeration_{};
-  std::string last_status_;
 };
-
-/// "device_serial_YYYY-MM-DD" from a device identity and a date, safe as a file name.
-std::string defaultExportStem(const SensorIdentity& device, const std::string& date_iso);
 
 }  // namespace icocal::ui

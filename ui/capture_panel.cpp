@@ -49,8 +49,15 @@ class CapturePanel final : public Panel {
                        "");
     ImGui::PopStyleColor();
 
-    // Stillness gauge.
+    // Stillness gauge (greyed, with the reason, when nothing streams).
     heading("Hold still");
+    const std::string stale = staleReason(state.device);
+    if (!stale.empty()) {
+      ImGui::PushTextWrapPos(0);
+      ImGui::TextColored(kWarn, "%s", stale.c_str());
+      ImGui::PopTextWrapPos();
+    }
+    ImGui::BeginDisabled(!stale.empty());
     const StillnessStatus& still = s.stillness;
     const bool ok = still.state == StillState::kHolding || still.state == StillState::kStill;
     if (still.state == StillState::kStill)
@@ -68,7 +75,13 @@ class CapturePanel final : public Panel {
       std::snprintf(text, sizeof text, "SD %.1f / %.1f / %.1f mg", still.window_sd_g.x() * 1e3,
                     still.window_sd_g.y() * 1e3, still.window_sd_g.z() * 1e3);
       ImGui::TextColored(kDim, "%s", text);
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip(
+            "How much the reading shakes on each axis over the last second "
+            "(standard deviation, in mg = thousandths of g; still below %.0f mg)",
+            13.0);
     }
+    ImGui::EndDisabled();
 
     // Where to go.
     heading("Next pose");

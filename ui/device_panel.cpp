@@ -54,8 +54,10 @@ class DevicePanel final : public Panel {
       ImGui::EndCombo();
     }
     ImGui::SetNextItemWidth(-1);
-    ImGui::InputTextWithHint("##spec", "or a spec: replay:FILE.csv, serial:/dev/ttyACM0",
-                             spec_text_, sizeof spec_text_);
+    const bool enter = ImGui::InputTextWithHint(
+        "##spec", "or a spec: replay:FILE.csv, serial:/dev/ttyACM0", spec_text_, sizeof spec_text_,
+        ImGuiInputTextFlags_EnterReturnsTrue);
+    if (enter && spec_text_[0] != '\0') state.request(Action::kConnect, spec_text_);
     if (d.connected) {
       if (ImGui::Button("Disconnect")) state.request(Action::kDisconnect);
     } else {
@@ -71,7 +73,15 @@ class DevicePanel final : public Panel {
     }
     if (d.is_simulator && !state.demo_tour) {
       ImGui::SameLine();
-      if (ImGui::Button("Restart tour")) state.request(Action::kRestartTour);
+      if (state.hand.touring) {
+        if (ImGui::Button("Hold it myself")) state.request(Action::kHoldSensor);
+      } else if (ImGui::Button("Demo tour")) {
+        state.request(Action::kRestartTour);
+      }
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("%s", state.hand.touring
+                                    ? "Stop the tour and turn the simulated sensor yourself"
+                                    : "The simulated sensor tours the 12 targets by itself");
     }
 
     ImGui::Spacing();

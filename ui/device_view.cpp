@@ -8,6 +8,7 @@
 
 #include "ui/app_state.hpp"
 #include "ui/geometry.hpp"
+#include "ui/held_sensor.hpp"
 #include "ui/panels.hpp"
 #include "ui/renderer.hpp"
 #include "ui/theme.hpp"
@@ -41,8 +42,11 @@ class DeviceView final : public Panel {
     if (size.x < 32 || size.y < 32) return;
     const ImVec2 origin = ImGui::GetCursorScreenPos();
 
-    const std::optional<Vec3> live =
-        s.has_live_direction ? std::optional<Vec3>(s.live_direction) : std::nullopt;
+    // Nothing streams (disconnected, end of recording): no "now" body, and the table greyed.
+    const std::string stale = staleReason(state.device);
+    const std::optional<Vec3> live = s.has_live_direction && stale.empty()
+                                         ? std::optional<Vec3>(s.live_direction)
+                                         : std::nullopt;
     const std::optional<int> next = s.next_target;
     DeviceScene scene;
     if (live) {
@@ -66,11 +70,37 @@ class DeviceView final : public Panel {
     const ImVec2 end(origin.x + size.x, origin.y + size.y);
     state.view_blits.push_back(
         {image.framebuffer, image.width, image.height, Rect{origin.x, origin.y, size.x, size.y}});
-    ImGui::Dummy(size);
+    // The simulated sensor is held by the user: dragging the picture turns it (an arcball
+    // centred on the live body), as a hand turns a real one.
+    const bool holdable = state.hand.held || state.hand.touring;
+    ImGui::InvisibleButton("##device_drag", size);
+    probeItem(state.probes, "device_drag");
+    HandInput& hand = state.hand;
+    hand.drag_begin = false;
+    hand.drag_active = false;
+    const glm::mat4 vp = scene.viewProjection(size.x / size.y);
+    if (holdable) {
+      const Vec3 live_at(next ? -kBodySpacing : 0.0, 0, 0);
+      const ScreenPoint c = projectPoint(vp, live_at, size.x, size.y);
+      hand.centre = {origin.x + c.x, origin.y + c.y};
+      hand.radius = 0.42 * std::min<double>(size.y, next ? size.x * 0.5 : size.x);
+      hand.world_to_camera =
+          lookAtRotation(Vec3(scene.eye.x, scene.eye.y, scene.eye.z),
+                         Vec3(scene.look_at.x, scene.look_at.y, scene.look_at.z));
+      const ImVec2 mouse = ImGui::GetIO().MousePos;
+      hand.now = {mouse.x, mouse.y};
+      if (ImGui::IsItemActivated()) {
+        hand.drag_begin = true;
+        const ImVec2 pressed = ImGui::GetIO().MouseClickedPos[0];  // exact, even if moved since
+        hand.press = {pressed.x, pressed.y};
+      }
+      hand.drag_active = ImGui::IsItemActive();
+      if (hand.drag_active) state.animating = true;
+      if (ImGui::IsItemHovered() || hand.drag_active) ImGui::SetMouseCursor(ImGuiMouseCursor_Hand);
+    }
     dl->PushClipRect(origin, end, true);
 
     // Captions under each body, and the axis letters at the axis tips.
-    const glm::mat4 vp = scene.viewProjection(size.x / size.y);
     const char* names[3] = {"X", "Y", "Z"};
     const ImU32 axis_colours[3] = {IM_COL32(240, 100, 100, 255), IM_COL32(110, 220, 115, 255),
                                    IM_COL32(110, 150, 255, 255)};
@@ -93,9 +123,14 @@ class DeviceView final : public Panel {
                   body.alpha < 1.0f ? IM_COL32(120, 200, 255, 255) : IM_COL32(220, 224, 232, 255),
                   caption);
     }
-    if (!live && !next)
+    if (!live)
       dl->AddText(ImVec2(origin.x + 12 * sc, origin.y + 12 * sc), IM_COL32(160, 165, 175, 255),
-                  "Connect a sensor to see it here");
+                  stale.empty() ? "Connect a sensor to see it here" : stale.c_str());
+    if (holdable && live)
+      dl->AddText(ImVec2(origin.x + 8 * sc, origin.y + 6 * sc), IM_COL32(160, 165, 175, 255),
+                  hand.touring
+                      ? "demo tour: drag the sensor to take it over"
+                      : "drag the sensor to turn it \xc2\xb7 arrows, PgUp/PgDn: 1\xc2\xb0");
     dl->PopClipRect();
 
     // Tilt angles against the target's.
@@ -143,7 +178,11 @@ class DeviceView final : public Panel {
       ImGui::TextColored(angle <= s.tolerance_deg ? kGood : kDim, "%.1f\xc2\xb0 to target %d",
                          angle, *next + 1);
       ImGui::PushTextWrapPos(0);
-      ImGui::TextColored(kDim, "Turn the sensor until it matches the blue ghost, then hold still.");
+      ImGui::TextColored(kDim, "%s",
+                         state.hand.held
+                             ? "Drag the sensor (or use the arrow keys) until it matches the blue "
+                               "ghost, then let go: it is held still."
+                             : "Turn the sensor until it matches the blue ghost, then hold still.");
       ImGui::PopTextWrapPos();
     }
     ImGui::EndGroup();

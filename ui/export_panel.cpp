@@ -10,6 +10,7 @@
 #include "core/files/calibration_file.hpp"
 #include "ui/app_state.hpp"
 #include "ui/panels.hpp"
+#include "ui/plain_errors.hpp"
 #include "ui/theme.hpp"
 #include "ui/widgets.hpp"
 
@@ -25,6 +26,8 @@ const char* extensionOf(ExportFormat f) {
       return ".h";
     case ExportFormat::kObservationsCsv:
       return "_poses.csv";
+    case ExportFormat::kReport:
+      return "_report.html";
   }
   return "";
 }
@@ -41,70 +44,157 @@ class ExportPanel final : public Panel {
  private:
   void contents(AppState& state) {
     const SessionSnapshot& s = state.snapshot;
+    const float sc = state.scale;
     int format = static_cast<int>(format_);
     bool changed_format = ImGui::RadioButton("Calibration file", &format, 0);
-    ImGui::SameLine();
+    sameLineIfFits("C header");
     changed_format |= ImGui::RadioButton("C header", &format, 1);
-    ImGui::SameLine();
+    sameLineIfFits("Poses CSV");
     changed_format |= ImGui::RadioButton("Poses CSV", &format, 2);
+    sameLineIfFits("Report");
+    changed_format |= ImGui::RadioButton("Report", &format, 3);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("A printable page (HTML, two A4 pages) for the clinical record");
     format_ = static_cast<ExportFormat>(format);
+    if (format_ == ExportFormat::kReport) recordFields(state);
+    if (state.chosen_path_revision != chosen_revision_) {  // the file dialog chose a path
+      chosen_revision_ = state.chosen_path_revision;
+      std::snprintf(path_, sizeof path_, "%s", state.chosen_path.c_str());
+      edited_ = true;
+    }
     if (changed_format || !edited_ || path_[0] == '\0') {
+      const std::string stem = state.export_directory.empty()
+                                   ? state.default_export_stem
+                                   : state.export_directory + "/" + state.default_export_stem;
       if (!edited_ || changed_format) {
-        const std::string dir =
-            state.settings.export_directory.empty() ? "" : state.settings.export_directory + "/";
-        std::snprintf(path_, sizeof path_, "%s%s%s", dir.c_str(), state.default_export_stem.c_str(),
-                      extensionOf(format_));
+        std::snprintf(path_, sizeof path_, "%s%s", stem.c_str(), extensionOf(format_));
         edited_ = false;
       }
     }
     ImGui::SetNextItemWidth(-1);
     if (ImGui::InputText("##path", path_, sizeof path_)) edited_ = true;
+    probeItem(state.probes, "export_path");
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", path_);
+    state.export_path = path_;
+    state.export_format = format_;
     ImGui::BeginDisabled(!s.fit);
-    if (ImGui::Button("Save", ImVec2(90 * state.scale, 0)))
+    if (ImGui::Button("Save", ImVec2(80 * sc, 0)))
       state.request(Action::kExport, path_, static_cast<int>(format_));
+    probeItem(state.probes, "export_save");
+    ImGui::SameLine();
+    if (ImGui::Button("Browse\xe2\x80\xa6"))
+      state.request(Action::kBrowseExport, path_, static_cast<int>(format_));
+    probeItem(state.probes, "export_browse");
     ImGui::EndDisabled();
     ImGui::SameLine();
+    const bool saved_here = state.export_ok && state.last_saved_path == std::string(path_);
     if (!s.fit)
       ImGui::TextColored(kDim, "after 9 poses");
-    else if (!state.export_message.empty())
-      ImGui::TextColored(state.export_ok ? kGood : kBad, "%s",
-                         state.export_ok ? "saved" : "failed");
-    if (!state.export_message.empty()) {
-      ImGui::PushTextWrapPos(0);
-      ImGui::TextColored(state.export_ok ? kDim : kBad, "%s", state.export_message.c_str());
+    else if (saved_here)
+      ImGui::TextColored(kGood, "saved");
+    else if (!state.export_message.empty() && !state.export_ok)
+      ImGui::TextColored(kBad, "failed");
+    ImGui::PushTextWrapPos(0);
+    if (!state.export_message.empty() && !state.export_ok) {
+      ImGui::TextColored(kBad, "%s", plainError(state.export_message).c_str());
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", state.export_message.c_str());
+    } else if (saved_here) {
+      ImGui::TextColored(kDim, "%s", state.last_saved_path.c_str());
       ImGui::PopTextWrapPos();
+      if (ImGui::SmallButton("Open folder")) {
+        std::string folder = state.last_saved_path;
+        if (const auto slash = folder.rfind('/'); slash != std::string::npos) folder.resize(slash);
+        state.request(Action::kOpenFolder, folder);
+      }
+      ImGui::PushTextWrapPos(0);
     }
+    ImGui::PopTextWrapPos();
 
     heading("Verify a calibration");
+    if (state.verify_path_revision != verify_revision_) {  // pre-filled with the file just saved
+      verify_revision_ = state.verify_path_revision;
+      std::snprintf(load_path_, sizeof load_path_, "%s", state.verify_path.c_str());
+    }
     if (!state.loaded) {
-      ImGui::SetNextItemWidth(-70 * state.scale);
-      ImGui::InputTextWithHint("##load", "file.icocal.json", load_path_, sizeof load_path_);
+      const float buttons = ImGui::CalcTextSize("LoadBrowse\xe2\x80\xa6").x +
+                            4 * ImGui::GetStyle().FramePadding.x +
+                            2 * ImGui::GetStyle().ItemSpacing.x;
+      ImGui::SetNextItemWidth(-buttons);
+      const bool enter =
+          ImGui::InputTextWithHint("##load", "file.icocal.json", load_path_, sizeof load_path_,
+                                   ImGuiInputTextFlags_EnterReturnsTrue);
+      if (ImGui::IsItemHovered() && load_path_[0]) ImGui::SetTooltip("%s", load_path_);
       ImGui::SameLine();
-      if (ImGui::Button("Load", ImVec2(-1, 0))) state.request(Action::kLoadCalibration, load_path_);
-      ImGui::TextColored(kDim, "Loads a saved calibration and shows the live |a|.");
+      if (ImGui::Button("Load") || enter) state.request(Action::kLoadCalibration, load_path_);
+      probeItem(state.probes, "verify_load");
+      ImGui::SameLine();
+      if (ImGui::Button("Browse\xe2\x80\xa6##load")) state.request(Action::kBrowseLoad, load_path_);
+      ImGui::PushTextWrapPos(0);
+      if (!state.load_message.empty()) {
+        ImGui::TextColored(kBad, "%s", plainError(state.load_message).c_str());
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", state.load_message.c_str());
+      } else {
+        ImGui::TextColored(kDim, "Loads a saved calibration and shows the live |a|.");
+      }
+      ImGui::PopTextWrapPos();
       return;
     }
     const LoadedCalibration& l = *state.loaded;
     ImGui::TextColored(kDim, "%s", l.file.sensor.name.c_str());
     ImGui::SameLine();
     if (ImGui::SmallButton("Unload")) state.request(Action::kUnloadCalibration);
+    const bool live = state.device.connected && state.device.status == "streaming";
     ImGui::PushFont(largeFont());
-    if (std::isfinite(l.live_norm_g)) {
+    if (std::isfinite(l.live_norm_g) && live) {
       const double err_mg = (l.live_norm_g - 1.0) * 1e3;
       ImGui::TextColored(std::abs(err_mg) < 10 ? kGood : kWarn, "|a| = %.4f g", l.live_norm_g);
     } else {
       ImGui::TextColored(kDim, "|a| = \xe2\x80\x94");
     }
     ImGui::PopFont();
-    if (std::isfinite(l.live_norm_g))
-      ImGui::TextColored(kDim, "%+.1f mg from 1 g (uncalibrated %.4f g)",
+    ImGui::PushTextWrapPos(0);
+    if (!live)
+      ImGui::TextColored(kDim, "No sensor is streaming: connect it to check the calibration.");
+    else if (std::isfinite(l.live_norm_g))
+      ImGui::TextColored(kDim, "%+.1f mg from 1 g (uncalibrated %.4f g; 1 mg = 0.001 g)",
                          (l.live_norm_g - 1.0) * 1e3, l.live_uncalibrated_g);
+    ImGui::PopTextWrapPos();
+  }
+
+  void recordFields(AppState& state) {
+    const float label_w = ImGui::CalcTextSize("Asset no.").x + ImGui::GetStyle().ItemSpacing.x * 2;
+    auto field = [&](const char* label, const char* id, char* buffer, std::size_t size,
+                     std::string& value, const char* hint) {
+      ImGui::AlignTextToFramePadding();
+      ImGui::TextColored(kDim, "%s", label);
+      ImGui::SameLine(label_w);
+      ImGui::SetNextItemWidth(-1);
+      if (ImGui::InputTextWithHint(id, hint, buffer, size)) value = buffer;
+    };
+    field("Operator", "##operator", operator_, sizeof operator_, state.report_record.operator_name,
+          "who calibrated");
+    field("Asset no.", "##asset", asset_, sizeof asset_, state.report_record.asset,
+          "the device's inventory number");
+    field("Notes", "##notes", notes_, sizeof notes_, state.report_record.notes, "optional");
+  }
+
+  static void sameLineIfFits(const char* next_label) {
+    const float need = ImGui::CalcTextSize(next_label).x + ImGui::GetFrameHeight() +
+                       2 * ImGui::GetStyle().ItemSpacing.x;
+    const float right = ImGui::GetWindowContentRegionMax().x + ImGui::GetWindowPos().x;
+    ImGui::SameLine();
+    if (ImGui::GetCursorScreenPos().x + need > right) ImGui::NewLine();
   }
 
   ExportFormat format_ = ExportFormat::kCalibrationFile;
   char path_[512] = "";
   bool edited_ = false;
   char load_path_[512] = "";
+  std::uint64_t chosen_revision_ = 0;
+  char operator_[128] = "";
+  char asset_[64] = "";
+  char notes_[256] = "";
+  std::uint64_t verify_revision_ = 0;
 };
 
 }  // namespace

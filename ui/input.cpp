@@ -23,6 +23,18 @@ void collectShortcuts(AppState& state) {
     if (!seen) presses.push_back(p);
   }
   for (Action a : actionsForKeys(presses, io.WantTextInput)) state.request(a);
+
+  // Fine turns of the simulated sensor held by hand: 1° a press (5° with Shift), repeating.
+  state.hand.turns.clear();
+  if (!state.hand.held && !state.hand.touring) return;
+  if (io.WantTextInput || io.KeyCtrl) return;
+  static const std::pair<int, TurnKey> kTurnKeys[] = {
+      {GLFW_KEY_LEFT, TurnKey::kLeft},      {GLFW_KEY_RIGHT, TurnKey::kRight},
+      {GLFW_KEY_UP, TurnKey::kUp},          {GLFW_KEY_DOWN, TurnKey::kDown},
+      {GLFW_KEY_PAGE_UP, TurnKey::kPageUp}, {GLFW_KEY_PAGE_DOWN, TurnKey::kPageDown}};
+  for (const auto& [key, turn] : kTurnKeys)
+    if (ImGui::IsKeyPressed(key, /*repeat=*/true))
+      state.hand.turns.emplace_back(turn, io.KeyShift ? 5.0 : 1.0);
 }
 
 }  // namespace icocal::ui

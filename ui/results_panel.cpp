@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include <imgui.h>
 
@@ -48,29 +49,48 @@ class ResultsPanel final : public Panel {
     const float value_x = 150.0f * state.scale;
     char text[160];
     heading("Quality");
+    // Each figure leads with what it means for the calibration and what a good value is; the
+    // precise definition follows. Figures meaningless at this pose count are not shown.
     std::snprintf(text, sizeof text, "%.1f %%", f.design.d_efficiency * 100.0);
-    labelValue("D-efficiency", text, value_x, f.design.d_efficiency >= 0.9 ? kGood : kWarn);
+    labelValue("Coverage", text, value_x, f.design.d_efficiency >= 0.9 ? kGood : kWarn);
     helpMarker(
-        "Posterior D-efficiency of the captured poses against the ideal icosahedron "
-        "(Ye & Su eq. 28). 100 % = as informative as the 12 ideal targets.");
-    std::snprintf(text, sizeof text, "%.1f %%", f.design.g_efficiency * 100.0);
-    labelValue("G-efficiency", text, value_x);
-    helpMarker(
-        "9 / max d(x, \xce\xbe) over the sphere: 100 % when no direction is poorly covered.");
-    std::snprintf(text, sizeof text, "%.2e \xe2\x86\x92 %.2e g\xc2\xb2", f.mse_before_g2,
-                  f.mse_after_g2);
-    labelValue("MSE of |a|", text, value_x);
-    std::snprintf(text, sizeof text, "%.1f \xe2\x86\x92 %.2f mg", f.error_before_mg,
-                  f.error_after_mg);
-    labelValue("Error of |a|", text, value_x, f.error_after_mg < 5.0 ? kGood : kWarn);
-    helpMarker(
-        "Mean |(|a| \xe2\x88\x92 1 g)| over the poses, before (nominal datasheet units) and "
-        "after calibration.");
-    if (f.dof > 0)
+        "How well the captured poses pin down the calibration, against the 12 ideal targets: "
+        "95 % or more is good. Precisely: the posterior D-efficiency of the design (Ye & Su "
+        "2015, eq. 28).");
+    if (f.dof <= 0) {
+      ImGui::PushTextWrapPos(0);
+      ImGui::TextColored(kDim,
+                         "With %d poses the fit passes exactly through them, so nothing checks "
+                         "it yet: capture %d more to see its error.",
+                         kParameterCount, kTargetCount - kParameterCount);
+      ImGui::PopTextWrapPos();
+    } else {
+      std::snprintf(text, sizeof text, "%.1f %%", f.design.g_efficiency * 100.0);
+      labelValue("Worst direction", text, value_x);
+      helpMarker(
+          "How well the least-covered direction of gravity is known, against the best a "
+          "12-pose design does: 100 % when no direction is poorly covered. Precisely: "
+          "G-efficiency, 9 / max d(x, \xce\xbe) over the sphere.");
+      std::snprintf(text, sizeof text, "%.1f \xe2\x86\x92 %.2f mg", f.error_before_mg,
+                    f.error_after_mg);
+      labelValue("Error of |a|", text, value_x, f.error_after_mg < 5.0 ? kGood : kWarn);
+      helpMarker(
+          "How far the sensor's reading of gravity is from 1 g, before and after calibration, "
+          "in mg (thousandths of g): a few mg after is good. Precisely: the mean of "
+          "|(|a| \xe2\x88\x92 1 g)| over the poses.");
+      std::snprintf(text, sizeof text, "%.3g \xe2\x86\x92 %.3g mg\xc2\xb2", f.mse_before_g2 * 1e6,
+                    f.mse_after_g2 * 1e6);
+      labelValue("Squared error", text, value_x);
+      helpMarker(
+          "The same error squared and averaged, which weighs the worst poses more: smaller is "
+          "better. Precisely: the mean squared error of |a| \xe2\x88\x92 1 g over the poses, "
+          "in mg\xc2\xb2 (1 mg\xc2\xb2 = 10\xe2\x81\xbb\xe2\x81\xb6 g\xc2\xb2).");
       std::snprintf(text, sizeof text, "%.2f mg", s.residual_rms_mg);
-    else
-      std::snprintf(text, sizeof text, "none yet (%d poses fit exactly)", kParameterCount);
-    labelValue("Residual RMS", text, value_x);
+      labelValue("Residual", text, value_x);
+      helpMarker(
+          "How well the poses agree with one another once calibrated: about the sensor's noise "
+          "(1\xe2\x80\x933 mg) is good. Precisely: the RMS of the residuals over the poses.");
+    }
 
     heading("Parameters (hover for \xc2\xb1 standard error)");
     const Calibration& c = f.calibration;
@@ -109,7 +129,7 @@ class ResultsPanel final : public Panel {
     ImGui::TextColored(kDim, "\xc2\xb1 S %.4f\xe2\x80\x93%.4f   O %.1f\xe2\x80\x93%.1f mg", s_min,
                        s_max, o_min * 1e3, o_max * 1e3);
 
-    heading("Residual per pose (mg)");
+    heading("Residual per target (mg)");
     residualChart(state);
   }
 
@@ -165,9 +185,16 @@ class ResultsPanel final : public Panel {
     }
     const float slot = (x1 - x0) / static_cast<float>(n);
     const float bar = std::min(slot * 0.7f, 22 * sc);
-    for (std::size_t i = 0; i < n; ++i) {
-      const PoseReport& r = s.poses[i];
-      const float cx = x0 + slot * (static_cast<float>(i) + 0.5f);
+    // By target number (free poses last), the one order the app and the report use.
+    std::vector<std::size_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      const int ta = s.poses[a].observation.target, tb = s.poses[b].observation.target;
+      return (ta < 0 ? 1000 : ta) < (tb < 0 ? 1000 : tb);
+    });
+    for (std::size_t j = 0; j < n; ++j) {
+      const PoseReport& r = s.poses[order[j]];
+      const float cx = x0 + slot * (static_cast<float>(j) + 0.5f);
       if (std::isfinite(r.residual_mg)) {
         const float y = y_of(r.residual_mg);
         const ImU32 col = r.outlier ? packColour(targetColour(TargetState::kOutlier))

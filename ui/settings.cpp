@@ -73,8 +73,8 @@ Result<Settings> loadSettings(const std::string& path) {
   return s;
 }
 
-Status saveSettings(const Settings& s, const std::string& path) {
-  nlohmann::json j = {
+std::string settingsText(const Settings& s) {
+  const nlohmann::json j = {
       {"window_width", s.window_width},
       {"window_height", s.window_height},
       {"window_x", s.window_x},
@@ -91,6 +91,10 @@ Status saveSettings(const Settings& s, const std::string& path) {
       {"camera_pitch_deg", s.camera.pitch_deg},
       {"camera_distance", s.camera.distance},
   };
+  return j.dump(2) + "\n";
+}
+
+Status saveSettings(const Settings& s, const std::string& path) {
   const std::filesystem::path p(path);
   std::error_code ec;
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
@@ -100,7 +104,7 @@ Status saveSettings(const Settings& s, const std::string& path) {
     std::ofstream out(temporary, std::ios::trunc);
     if (!out)
       return Error{"cannot write " + temporary + ": check the permissions of the directory"};
-    out << j.dump(2) << '\n';
+    out << settingsText(s);
     if (!out.flush()) return Error{"cannot write " + temporary + ": disk full?"};
   }
   std::filesystem::rename(temporary, p, ec);

@@ -36,6 +36,9 @@ std::string stateDirectory();
 /// (the caller keeps defaults and says so). Unknown keys are ignored.
 Result<Settings> loadSettings(const std::string& path);
 
+/// The settings as the JSON text saveSettings() writes (to tell whether they changed).
+std::string settingsText(const Settings& settings);
+
 /// Writes settings atomically (temporary file + rename), creating the directory.
 Status saveSettings(const Settings& settings, const std::string& path);
 

@@ -20,7 +20,8 @@ enum class Action {
   // Requests from buttons (no key of their own).
   kConnect,            ///< open the source Request::text
   kDisconnect,         ///< close the source
-  kRestartTour,        ///< simulator: play the 12-target tour again
+  kRestartTour,        ///< simulator: play the 12-target demo tour
+  kHoldSensor,         ///< simulator: stop the tour, the user holds the sensor
   kStartRecording,     ///< record the stream to Request::text
   kStopRecording,      ///< stop recording
   kRetake,             ///< remove the pose of target Request::index to take it again
@@ -30,6 +31,13 @@ enum class Action {
   kLoadCalibration,    ///< read the calibration file Request::text
   kUnloadCalibration,  ///< forget the loaded calibration
   kFinishGuide,        ///< the first-run guide was read
+  kNewSession,         ///< set the session aside, start an empty one (index 1: confirmed)
+  kOpenSession,        ///< continue the session journal Request::text (index 1: confirmed)
+  kListSessions,       ///< refresh AppState::recent_sessions
+  kBrowseExport,       ///< the desktop's Save dialog for Request::text, format Request::index
+  kBrowseLoad,         ///< the desktop's Open dialog for a calibration file to verify
+  kBrowseSession,      ///< the desktop's Open dialog for a session journal
+  kOpenFolder,         ///< show Request::text in the file manager
 };
 
 /// A key as the GLFW backend reports it (GLFW key codes), with modifiers.

@@ -1,10 +1,21 @@
 #include "ui/widgets.hpp"
 
+#include "ui/layout_check.hpp"
 #include "ui/theme.hpp"
 
 namespace icocal::ui {
 
+namespace {
+const char* g_panel_title = "";
+}  // namespace
+
+std::vector<PanelBox>& framePanels() {
+  static std::vector<PanelBox> panels;
+  return panels;
+}
+
 bool beginPanel(const char* title, const Rect& r, ImGuiWindowFlags extra) {
+  g_panel_title = title;
   ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
   ImGui::SetNextWindowSize(ImVec2(r.w, r.h));
   // No background of its own: the app clears each panel's rectangle in kPanelBackground
@@ -18,6 +29,9 @@ bool beginPanel(const char* title, const Rect& r, ImGuiWindowFlags extra) {
 }
 
 void endPanel() {
+  const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+  framePanels().push_back({g_panel_title, Rect{pos.x, pos.y, size.x, size.y},
+                           ImGui::GetScrollMaxX(), ImGui::GetScrollMaxY()});
   ImGui::End();
 }
 
@@ -61,6 +75,11 @@ void helpMarker(const char* text) {
     ImGui::PopTextWrapPos();
     ImGui::EndTooltip();
   }
+}
+
+void probeItem(std::vector<std::pair<std::string, Rect>>& probes, const char* name) {
+  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  probes.emplace_back(name, Rect{a.x, a.y, b.x - a.x, b.y - a.y});
 }
 
 }  // namespace icocal::ui

@@ -1,6 +1,10 @@
 // Small ImGui helpers the panels share: fixed dashboard windows, headings, label/value rows.
 #pragma once
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include <imgui.h>
 
 #include "ui/colour_scale.hpp"
@@ -12,6 +16,11 @@ namespace icocal::ui {
 bool beginPanel(const char* title, const Rect& rect, ImGuiWindowFlags extra = 0);
 void endPanel();
 
+/// The panels drawn this frame with how much of their content is hidden (for the layout
+/// check); the app clears it at the start of each frame.
+struct PanelBox;
+std::vector<PanelBox>& framePanels();
+
 /// A section heading in the bold font with a thin rule under it.
 void heading(const char* text);
 
@@ -21,6 +30,9 @@ void labelValue(const char* label, const char* value, float value_x,
 
 /// A small coloured dot on the text line (status lights).
 void statusDot(const Rgb& colour);
+
+/// Records the last item's rectangle under `name` (for --trace and the GUI tests).
+void probeItem(std::vector<std::pair<std::string, Rect>>& probes, const char* name);
 
 /// A "(?)" that shows text as a tooltip.
 void helpMarker(const char* text);

@@ -1,0 +1,39 @@
+#include "ui/demo_mode.hpp"
+
+namespace icocal::ui {
+
+DemoTour::DemoTour(int samples_per_frame) : samples_per_frame_(samples_per_frame) {
+  TourOptions tour;
+  tour.seed = 7;
+  tour.hold_s = 3.0;
+  tour.move_s = 2.0;
+  tour.tilt_error_deg = 3.0;
+  tour_ = std::make_unique<SimulatedTour>(SimulatedSensor::adxl345(7), tour);
+}
+
+SensorIdentity DemoTour::identity() const {
+  SensorIdentity d;
+  d.name = "simulated ADXL345 (demo tour)";
+  d.transport = "sim";
+  d.serial = "demo-7";
+  d.units = "counts";
+  d.input = tour_->sensor().units;
+  d.rate_hz = 100.0;
+  return d;
+}
+
+bool DemoTour::next(std::vector<Sample>& buffer) {
+  buffer.clear();
+  if (done_) return false;
+  Sample s;
+  for (int i = 0; i < samples_per_frame_; ++i) {
+    if (!tour_->next(s)) {
+      done_ = true;
+      break;
+    }
+    buffer.push_back(s);
+  }
+  return !done_;
+}
+
+}  // namespace icocal::ui

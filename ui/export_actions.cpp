@@ -1,0 +1,89 @@
+#include "ui/export_actions.hpp"
+
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+
+#include "core/files/calibration_file.hpp"
+#include "core/files/export.hpp"
+#include "core/files/report.hpp"
+
+namespace icocal::ui {
+
+std::string defaultExportStem(const SensorIdentity& device, const std::string& date_iso) {
+  auto clean = [](const std::string& s) {
+    std::string out;
+    for (char c : s) {
+      const auto u = static_cast<unsigned char>(c);
+      if (std::isalnum(u) || c == '-')
+        out.push_back(c);
+      else if (!out.empty() && out.back() != '-')
+        out.push_back('-');
+    }
+    while (!out.empty() && out.back() == '-') out.pop_back();
+    while (!out.empty() && out.front() == '-') out.erase(out.begin());
+    return out;
+  };
+  std::string stem = clean(device.name.empty() ? device.transport : device.name);
+  if (stem.empty()) stem = "sensor";
+  if (const std::string serial = clean(device.serial); !serial.empty()) stem += "_" + serial;
+  if (!date_iso.empty()) stem += "_" + date_iso;
+  return stem;
+}
+
+namespace {
+
+Status writeExport(const Session& session, const std::string& path, ExportFormat format,
+                   const ReportRecord& record) {
+  const SessionSnapshot& s = session.snapshot();
+  if (!s.fit)
+    return Error{"nothing to save yet: " + (s.no_fit_reason.empty()
+                                                ? std::string("capture at least 9 poses")
+                                                : s.no_fit_reason)};
+  auto file = makeCalibrationFile(session.device(), *s.fit, session.observations());
+  if (!file) return Error{"cannot save: " + file.error().message};
+  if (format == ExportFormat::kCalibrationFile) return writeCalibrationFile(path, *file);
+  const std::string name = std::filesystem::path(path).filename().string();
+  const std::string text = format == ExportFormat::kCHeader ? calibrationCHeader(*file)
+                           : format == ExportFormat::kReport
+                               ? calibrationReportHtml(*file, name, {}, record)
+                               : observationsCsv(*file);
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::trunc | std::ios::binary);
+    if (!out) return Error{"cannot write " + path + ": check the directory exists and is writable"};
+    out << text;
+    if (!out.flush()) return Error{"cannot write " + path + ": disk full?"};
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) return Error{"cannot write " + path + ": " + ec.message()};
+  return Ok{};
+}
+
+}  // namespace
+
+Status exportSession(const Session& session, const std::string& path, ExportFormat format,
+                     AppState& state) {
+  Status st = writeExport(session, path, format, state.report_record);
+  if (st) {
+    state.export_ok = true;
+    state.export_message = "Saved " + path;
+  } else {
+    state.export_ok = false;
+    state.export_message = st.error().message;
+  }
+  return st;
+}
+
+Status loadCalibration(const std::string& path, AppState& state) {
+  auto file = readCalibrationFile(path);
+  if (!file) {
+    state.loaded.reset();
+    return file.error();
+  }
+  state.loaded = LoadedCalibration{path, std::move(*file)};
+  return Ok{};
+}
+
+}  // namespace icocal::ui

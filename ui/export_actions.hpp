@@ -1,0 +1,25 @@
+// What the Export panel does: write the session's calibration (calibration file, C header or
+// the poses as CSV), name it, and load a calibration file back to verify it live.
+#pragma once
+
+#include <string>
+
+#include "core/capture/session.hpp"
+#include "core/model/result.hpp"
+#include "ui/app_state.hpp"
+
+namespace icocal::ui {
+
+/// "device_serial_YYYY-MM-DD" from a device identity and a date, safe as a file name.
+std::string defaultExportStem(const SensorIdentity& device, const std::string& date_iso);
+
+/// Writes the session's fit to `path` in `format` (atomically: a temporary file renamed) and
+/// puts the outcome in state.export_message / export_ok.
+Status exportSession(const Session& session, const std::string& path, ExportFormat format,
+                     AppState& state);
+
+/// Reads a calibration file into state.loaded for the live check (state.loaded is reset when
+/// it cannot be read).
+Status loadCalibration(const std::string& path, AppState& state);
+
+}  // namespace icocal::ui

@@ -1,0 +1,128 @@
+#include "ui/layout_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include <imgui.h>
+
+namespace icocal::ui {
+
+namespace {
+
+float overlapArea(const Rect& a, const Rect& b) {
+  const float w = std::min(a.x + a.w, b.x + b.w) - std::max(a.x, b.x);
+  const float h = std::min(a.y + a.h, b.y + b.h) - std::max(a.y, b.y);
+  return w > 0 && h > 0 ? w * h : 0.0f;
+}
+
+bool inside(const Rect& inner, const Rect& outer, float slack) {
+  return inner.x >= outer.x - slack && inner.y >= outer.y - slack &&
+         inner.x + inner.w <= outer.x + outer.w + slack &&
+         inner.y + inner.h <= outer.y + outer.h + slack;
+}
+
+std::string where(const Rect& r) {
+  char text[64];
+  std::snprintf(text, sizeof text, "(%.0f, %.0f)", r.x, r.y);
+  return text;
+}
+
+}  // namespace
+
+std::vector<std::string> checkLayout(const FrameLayout& f) {
+  std::vector<std::string> problems;
+  for (const PanelBox& p : f.panels) {
+    if (p.hidden_x > 0.5f)
+      problems.push_back(p.name + ": " + std::to_string(static_cast<int>(p.hidden_x)) +
+                         " px of content cut at the right edge");
+    if (p.hidden_y > 0.5f)
+      problems.push_back(p.name + ": " + std::to_string(static_cast<int>(p.hidden_y)) +
+                         " px of content below the bottom edge");
+    if (p.rect.x < -0.5f || p.rect.y < -0.5f || p.rect.x + p.rect.w > f.width + 0.5f ||
+        p.rect.y + p.rect.h > f.height + 0.5f)
+      problems.push_back(p.name + ": outside the window");
+  }
+  std::size_t out = 0, overlaps = 0, cut = 0;
+  for (std::size_t i = 0; i < f.glyphs.size(); ++i) {
+    const GlyphBox& g = f.glyphs[i];
+    if (g.cut && cut++ < 5)
+      problems.push_back(
+          (g.panel >= 0 ? f.panels[static_cast<std::size_t>(g.panel)].name : "the menu bar") +
+          ": text cut at " + where(g.rect));
+    if (g.panel >= 0 && !inside(g.rect, f.panels[static_cast<std::size_t>(g.panel)].rect, 1.0f)) {
+      if (out++ < 5)
+        problems.push_back(f.panels[static_cast<std::size_t>(g.panel)].name +
+                           ": text leaves the panel at " + where(g.rect));
+    }
+    for (std::size_t j = i + 1; j < f.glyphs.size(); ++j) {
+      const GlyphBox& h = f.glyphs[j];
+      if (g.panel == h.panel && std::abs(g.sequence - h.sequence) <= 1) continue;  // neighbours
+      const float a = overlapArea(g.rect, h.rect);
+      if (a <= 0.0f) continue;
+      const float smaller = std::min(g.rect.w * g.rect.h, h.rect.w * h.rect.h);
+      if (a > 0.3f * smaller && overlaps++ < 5) {
+        const std::string in =
+            g.panel >= 0 ? f.panels[static_cast<std::size_t>(g.panel)].name : "the menu bar";
+        problems.push_back(in + ": two texts overlap at " + where(g.rect));
+      }
+    }
+  }
+  if (cut > 5) problems.push_back(std::to_string(cut - 5) + " more glyphs cut");
+  if (out > 5) problems.push_back(std::to_string(out - 5) + " more glyphs leave their panel");
+  if (overlaps > 5) problems.push_back(std::to_string(overlaps - 5) + " more overlapping glyphs");
+  return problems;
+}
+
+FrameLayout collectLayout(const std::vector<PanelBox>& panels) {
+  FrameLayout f;
+  const ImGuiIO& io = ImGui::GetIO();
+  f.width = io.DisplaySize.x;
+  f.height = io.DisplaySize.y;
+  f.panels = panels;
+  const ImDrawData* data = ImGui::GetDrawData();
+  if (!data) return f;
+  const ImVec2 white = ImGui::GetFontTexUvWhitePixel();
+  const ImTextureID font = io.Fonts->TexID;
+  for (int l = 0; l < data->CmdListsCount; ++l) {
+    const ImDrawList* list = data->CmdLists[l];
+    int panel = -1;
+    for (std::size_t p = 0; p < panels.size(); ++p)
+      if (list->_OwnerName && std::strcmp(list->_OwnerName, panels[p].name.c_str()) == 0)
+        panel = static_cast<int>(p);
+    int sequence = 0;
+    for (const ImDrawCmd& cmd : list->CmdBuffer) {
+      if (cmd.UserCallback || cmd.TextureId != font) continue;
+      // Glyphs are quads of 6 indices whose UVs are not the atlas' white pixel.
+      for (unsigned k = 0; k + 5 < cmd.ElemCount; k += 6) {
+        const ImDrawIdx* idx = list->IdxBuffer.Data + cmd.IdxOffset + k;
+        const ImDrawVert& v0 = list->VtxBuffer[cmd.VtxOffset + idx[0]];
+        const ImDrawVert& v2 = list->VtxBuffer[cmd.VtxOffset + idx[2]];
+        const bool textured = std::abs(v0.uv.x - white.x) > 1e-6f ||
+                              std::abs(v0.uv.y - white.y) > 1e-6f ||
+                              std::abs(v2.uv.x - white.x) > 1e-6f;
+        if (!textured) continue;
+        // A glyph quad: idx 0..3 are its corners; its UVs differ across the quad.
+        if (v0.uv.x == v2.uv.x && v0.uv.y == v2.uv.y) continue;
+        float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
+        for (int c = 0; c < 6; ++c) {
+          const ImDrawVert& v = list->VtxBuffer[cmd.VtxOffset + idx[c]];
+          x0 = std::min(x0, v.pos.x), y0 = std::min(y0, v.pos.y);
+          x1 = std::max(x1, v.pos.x), y1 = std::max(y1, v.pos.y);
+        }
+        // Only what is visible: ImGui's GPU clip rectangle hides the rest, and a glyph it
+        // hides in part is text cut at an edge.
+        const bool cut = x0 < cmd.ClipRect.x - 1 || y0 < cmd.ClipRect.y - 1 ||
+                         x1 > cmd.ClipRect.z + 1 || y1 > cmd.ClipRect.w + 1;
+        x0 = std::max(x0, cmd.ClipRect.x), y0 = std::max(y0, cmd.ClipRect.y);
+        x1 = std::min(x1, cmd.ClipRect.z), y1 = std::min(y1, cmd.ClipRect.w);
+        if (x1 <= x0 || y1 <= y0) continue;
+        f.glyphs.push_back({Rect{x0, y0, x1 - x0, y1 - y0}, panel, sequence++, cut});
+      }
+    }
+  }
+  return f;
+}
+
+}  // namespace icocal::ui
