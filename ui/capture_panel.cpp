@@ -1,9 +1,11 @@
 // Capture panel: progress n/12, the stillness gauge filling toward a capture and the reason
 // when not still, the angle to the next target, Capture [Space], auto-capture, Undo
 // [Backspace], and the list of poses with retake and clear.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <imgui.h>
 
@@ -109,10 +111,20 @@ class CapturePanel final : public Panel {
     // Controls.
     ImGui::Spacing();
     const float w = (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) * 0.5f;
-    if (ImGui::Button("Capture  [Space]", ImVec2(w, 0))) state.request(Action::kCapture);
+    // The key in the label when it fits, else in the tooltip (a cut label says nothing).
+    const auto label = [&](const char* long_label, const char* short_label) {
+      return ImGui::CalcTextSize(long_label).x + 2 * ImGui::GetStyle().FramePadding.x <= w
+                 ? long_label
+                 : short_label;
+    };
+    if (ImGui::Button(label("Capture  [Space]", "Capture"), ImVec2(w, 0)))
+      state.request(Action::kCapture);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("Capture the pose you are holding (Space)");
     ImGui::SameLine();
     ImGui::BeginDisabled(s.poses.empty());
-    if (ImGui::Button("Undo  [Backspace]", ImVec2(w, 0))) state.request(Action::kUndo);
+    if (ImGui::Button(label("Undo  [Backspace]", "Undo"), ImVec2(w, 0)))
+      state.request(Action::kUndo);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("Remove the last pose (Backspace)");
     ImGui::EndDisabled();
     bool automatic = state.settings.auto_capture;
     if (ImGui::Checkbox("Auto-capture at targets  [A]", &automatic))
@@ -134,7 +146,14 @@ class CapturePanel final : public Panel {
       ImGui::TableSetupColumn("Residual", ImGuiTableColumnFlags_WidthStretch, 1.2f);
       ImGui::TableSetupColumn("", ImGuiTableColumnFlags_WidthFixed, 58.0f * state.scale);
       ImGui::TableHeadersRow();
-      for (std::size_t i = 0; i < s.poses.size(); ++i) {
+      // Listed by target number (free poses last): the one numbering of the app.
+      std::vector<std::size_t> order(s.poses.size());
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        const int ta = s.poses[a].observation.target, tb = s.poses[b].observation.target;
+        return (ta < 0 ? 1000 : ta) < (tb < 0 ? 1000 : tb);
+      });
+      for (const std::size_t i : order) {
         const PoseReport& p = s.poses[i];
         ImGui::TableNextRow();
         ImGui::TableNextColumn();

@@ -33,7 +33,7 @@ std::string defaultExportStem(const SensorIdentity& device, const std::string& d
 
 namespace {
 
-Status writeExport(const Session& session, const std::string& path, ExportFormat format,
+Status writeExport(Session& session, const std::string& path, ExportFormat format,
                    const ReportRecord& record) {
   const SessionSnapshot& s = session.snapshot();
   if (!s.fit)
@@ -63,7 +63,7 @@ Status writeExport(const Session& session, const std::string& path, ExportFormat
 
 }  // namespace
 
-Status exportSession(const Session& session, const std::string& path, ExportFormat format,
+Status exportSession(Session& session, const std::string& path, ExportFormat format,
                      AppState& state) {
   Status st = writeExport(session, path, format, state.report_record);
   if (st) {

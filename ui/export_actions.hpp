@@ -15,7 +15,7 @@ std::string defaultExportStem(const SensorIdentity& device, const std::string& d
 
 /// Writes the session's fit to `path` in `format` (atomically: a temporary file renamed) and
 /// puts the outcome in state.export_message / export_ok.
-Status exportSession(const Session& session, const std::string& path, ExportFormat format,
+Status exportSession(Session& session, const std::string& path, ExportFormat format,
                      AppState& state);
 
 /// Reads a calibration file into state.loaded for the live check (state.loaded is reset when

@@ -149,7 +149,13 @@ class SphereView final : public Panel {
     dl->PopClipRect();
     const char* hint = "drag: orbit   wheel: zoom   R: reset";
     const ImVec2 hint_size = ImGui::CalcTextSize(hint);
-    dl->AddText(ImVec2(end.x - hint_size.x - 10 * scale, origin.y + 8 * scale),
+    // Beside the legend's title when both fit on the top line, else in the bottom right corner
+    // (at 1024 × 700 they overlapped).
+    const float title_end =
+        origin.x + 10 * scale + ImGui::CalcTextSize(state.heat.title().c_str()).x + 16 * scale;
+    const bool top = end.x - hint_size.x - 10 * scale >= title_end;
+    dl->AddText(ImVec2(end.x - hint_size.x - 10 * scale,
+                       top ? origin.y + 8 * scale : end.y - hint_size.y - 8 * scale),
                 IM_COL32(200, 205, 215, 150), hint);
     if (camera.moved()) {
       ImGui::SetCursorScreenPos(ImVec2(end.x - 96 * scale, origin.y + 30 * scale));
