@@ -5,6 +5,7 @@ if(NOT TARGET icocal_ui OR NOT TARGET icocal-app)
   return()
 endif()
 find_program(ICOCAL_XVFB_RUN xvfb-run REQUIRED)
+find_program(ICOCAL_XDOTOOL xdotool REQUIRED)  # the end-to-end test's X input events
 add_executable(icocal_ui_tests
   test_shortcuts.cpp
   test_geometry.cpp
@@ -13,6 +14,9 @@ add_executable(icocal_ui_tests
   test_capture_flow.cpp
   test_panels.cpp
   test_gui_xvfb.cpp
+  test_gui_e2e.cpp
+  test_held_sensor.cpp
+  test_sessions.cpp
 )
 target_link_libraries(icocal_ui_tests PRIVATE icocal_ui GTest::gtest_main icocal_warnings)
 target_compile_definitions(icocal_ui_tests PRIVATE

@@ -17,6 +17,7 @@
 #include "ui/camera.hpp"
 #include "ui/colour_scale.hpp"
 #include "ui/heat_map.hpp"
+#include "ui/layout_check.hpp"
 #include "ui/sphere_view_style.hpp"
 
 namespace icocal::ui {
@@ -35,9 +36,9 @@ constexpr const char* kAppPrefix = "env LD_PRELOAD=" ICOCAL_GL_DRIVER_PRELOAD " 
 constexpr const char* kAppPrefix = "";
 #endif
 
-RunResult runApp(const std::string& arguments) {
-  const std::string command = std::string(ICOCAL_XVFB_RUN) + " -a -s \"-screen 0 1280x800x24\" " +
-                              kAppPrefix + ICOCAL_APP_PATH + " " + arguments + " 2>&1";
+RunResult runApp(const std::string& arguments, const std::string& screen = "1280x800") {
+  const std::string command = std::string(ICOCAL_XVFB_RUN) + " -a -s \"-screen 0 " + screen +
+                              "x24\" " + kAppPrefix + ICOCAL_APP_PATH + " " + arguments + " 2>&1";
   RunResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
@@ -224,6 +225,52 @@ TEST_F(GuiTest, ScreenshotHonoursTheSize) {
   EXPECT_EQ(img.width, 1024);
   EXPECT_EQ(img.height, 700);
   EXPECT_NE(runApp("--screenshot " + png + " --size 12x").status, 0);
+}
+
+// Issue 14 item 7: at 1024×700 texts overlapped and were cut, at 1920×1080 nothing scaled
+// up. At each size the finished demo session is checked glyph by glyph (ui/layout_check.hpp):
+// no panel hides content, no text leaves its panel or is cut, no two texts overlap.
+TEST_F(GuiTest, NoTextIsCutOrOverlapsAtThreeWindowSizes) {
+  for (const char* size : {"1024x700", "1280x800", "1920x1080"}) {
+    const std::string png = (dir_ / (std::string(size) + ".png")).string();
+    const std::string report = (dir_ / (std::string(size) + ".txt")).string();
+    const RunResult r =
+        runApp("--screenshot " + png + " --size " + size + " --demo-tour --layout-report " + report,
+               "1920x1080");
+    ASSERT_EQ(r.status, 0) << r.output;
+    std::ifstream in(report);
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_EQ(text.str().rfind("layout ok", 0), 0u) << size << ":\n" << text.str();
+    if (std::string(size) == "1920x1080")  // text grows with the window
+      EXPECT_NE(text.str().find("scale 1.35"), std::string::npos) << text.str();
+  }
+}
+
+TEST(LayoutCheck, FindsOverlapsCutsAndHiddenContent) {
+  FrameLayout f;
+  f.width = 800;
+  f.height = 600;
+  f.panels.push_back({"A", Rect{0, 0, 400, 600}, 0, 0});
+  f.panels.push_back({"B", Rect{400, 0, 400, 600}, 0, 0});
+  // One word: neighbouring glyphs touch, that is fine.
+  for (int i = 0; i < 5; ++i) f.glyphs.push_back({Rect{10.0f + 7 * i, 10, 8, 14}, 0, i, false});
+  EXPECT_TRUE(checkLayout(f).empty());
+  // Another text drawn over it.
+  FrameLayout o = f;
+  o.glyphs.push_back({Rect{12, 12, 8, 14}, 0, 40, false});
+  ASSERT_EQ(checkLayout(o).size(), 1u);
+  EXPECT_NE(checkLayout(o)[0].find("overlap"), std::string::npos);
+  // A glyph cut by its clip rectangle, one outside its panel, content hidden below.
+  FrameLayout c = f;
+  c.glyphs.push_back({Rect{390, 40, 8, 14}, 0, 50, true});
+  c.glyphs.push_back({Rect{395, 80, 20, 14}, 0, 60, false});
+  c.panels[1].hidden_y = 120;
+  const auto problems = checkLayout(c);
+  ASSERT_EQ(problems.size(), 3u);
+  EXPECT_NE(problems[0].find("120 px"), std::string::npos);
+  EXPECT_NE(problems[1].find("cut"), std::string::npos);
+  EXPECT_NE(problems[2].find("leaves the panel"), std::string::npos);
 }
 
 TEST_F(GuiTest, BenchPrintsFrameTimeStatistics) {

@@ -1,0 +1,358 @@
+// The end-to-end test of the app as a person uses it: icocal-app runs on its own Xvfb server
+// with the built-in simulator, and the test drives the real window with real X input events
+// (xdotool, through the XTest extension): it drags the simulated sensor to each of the 12
+// targets and lets go (the hand holds it still, with tremor), undoes the last pose and sees
+// it taken again, captures one with Space, exports with the typed path (no desktop file
+// dialog), and verifies the saved file live. The app reports what happened with --trace
+// (notices, pose count, where its widgets are); the file it saves is read back.
+//
+// ICOCAL_E2E_SHOTS=DIR keeps a screenshot of each state in DIR (docs/ uses them).
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <functional>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/files/calibration_file.hpp"
+#include "core/model/design.hpp"
+#include "ui/geometry.hpp"
+#include "ui/held_sensor.hpp"
+#include "ui/renderer.hpp"
+
+extern char** environ;
+
+namespace icocal::ui {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+pid_t spawn(const std::vector<std::string>& argv, const std::vector<std::string>& extra_env,
+            int stdout_fd) {
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e; ++e) env_strings.emplace_back(*e);
+  for (const std::string& e : extra_env) env_strings.push_back(e);
+  std::vector<char*> env, args;
+  for (std::string& e : env_strings) env.push_back(e.data());
+  env.push_back(nullptr);
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (stdout_fd >= 0) posix_spawn_file_actions_adddup2(&actions, stdout_fd, STDOUT_FILENO);
+  pid_t pid = -1;
+  if (posix_spawnp(&pid, argv[0].c_str(), &actions, nullptr, args.data(), env.data()) != 0)
+    pid = -1;
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+/// An Xvfb server of its own (it picks a free display and says which).
+class Xvfb {
+ public:
+  Xvfb() {
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    pid_ = spawn({"Xvfb", "-displayfd", std::to_string(fds[1]), "-screen", "0", "1280x800x24",
+                  "-nolisten", "tcp"},
+                 {}, -1);
+    close(fds[1]);
+    pollfd p{fds[0], POLLIN, 0};
+    if (::poll(&p, 1, 20000) > 0) {
+      char buffer[32] = {};
+      const ssize_t n = read(fds[0], buffer, sizeof buffer - 1);
+      if (n > 0) display_ = ":" + std::string(buffer, static_cast<std::size_t>(n - 1));
+    }
+    close(fds[0]);
+  }
+  ~Xvfb() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  const std::string& display() const { return display_; }
+
+ private:
+  pid_t pid_ = -1;
+  std::string display_;
+};
+
+/// icocal-app with --trace, its stdout read line by line.
+class AppUnderTest {
+ public:
+  AppUnderTest(const std::vector<std::string>& args, const std::vector<std::string>& env) {
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    std::vector<std::string> argv{ICOCAL_APP_PATH};
+    argv.insert(argv.end(), args.begin(), args.end());
+    pid_ = spawn(argv, env, fds[1]);
+    close(fds[1]);
+    fd_ = fds[0];
+  }
+  ~AppUnderTest() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      waitpid(pid_, nullptr, 0);
+    }
+    if (fd_ >= 0) close(fd_);
+  }
+  pid_t pid() const { return pid_; }
+
+  /// Reads lines until `done(line)` says so or the time is up; every line is kept in log().
+  bool waitFor(const std::function<bool(const std::string&)>& done,
+               std::chrono::milliseconds timeout) {
+    const auto end = Clock::now() + timeout;
+    for (;;) {
+      while (true) {
+        const std::size_t nl = pending_.find('\n');
+        if (nl == std::string::npos) break;
+        const std::string line = pending_.substr(0, nl);
+        pending_.erase(0, nl + 1);
+        take(line);
+        if (done(line)) return true;
+      }
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now());
+      if (left.count() <= 0) return false;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) return false;
+      char buffer[4096];
+      const ssize_t n = read(fd_, buffer, sizeof buffer);
+      if (n <= 0) return false;  // the app exited
+      pending_.append(buffer, static_cast<std::size_t>(n));
+    }
+  }
+  bool waitForPrefix(const std::string& prefix, std::chrono::milliseconds timeout) {
+    return waitFor([&](const std::string& l) { return l.rfind(prefix, 0) == 0; }, timeout);
+  }
+  bool waitForPoses(std::size_t n, std::chrono::milliseconds timeout) {
+    return waitFor([&](const std::string&) { return poses_ == n; }, timeout) || poses_ == n;
+  }
+  /// Lets the app run for a while, reading what it prints.
+  void pump(std::chrono::milliseconds t) {
+    waitFor([](const std::string&) { return false; }, t);
+  }
+
+  std::map<std::string, std::array<double, 4>> rects;
+  std::array<double, 3> arcball{0, 0, 0};
+  std::size_t poses_ = 0;
+  std::vector<double> verify;
+  std::string log;
+
+ private:
+  void take(const std::string& line) {
+    log += line + "\n";
+    std::istringstream in(line);
+    std::string kind;
+    in >> kind;
+    if (kind == "rect") {
+      std::string name;
+      std::array<double, 4> r{};
+      in >> name >> r[0] >> r[1] >> r[2] >> r[3];
+      rects[name] = r;
+    } else if (kind == "arcball") {
+      in >> arcball[0] >> arcball[1] >> arcball[2];
+    } else if (kind == "poses") {
+      in >> poses_;
+    } else if (kind == "verify") {
+      double v = 0;
+      in >> v;
+      verify.push_back(v);
+    }
+  }
+
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  std::string pending_;
+};
+
+class E2E : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("icocal_e2e_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_ / "config");
+    std::filesystem::create_directories(dir_ / "shots");
+    // The guide was read; the window sits at the top-left of the screen (no window manager).
+    std::ofstream(dir_ / "config" / "settings.json")
+        << R"({"window_width": 1280, "window_height": 800, "window_x": 0, "window_y": 0,
+               "first_run_guide_done": true, "auto_capture": true})";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  int xdo(const std::string& args) {
+    const std::string command = "DISPLAY=" + x_.display() + " xdotool " + args;
+    return std::system(command.c_str());
+  }
+  void click(AppUnderTest& app, const std::string& name) {
+    ASSERT_TRUE(app.rects.count(name)) << name << " not drawn\n" << app.log;
+    const auto r = app.rects[name];
+    const int x = static_cast<int>(r[0] + r[2] / 2), y = static_cast<int>(r[1] + r[3] / 2);
+    ASSERT_EQ(xdo("mousemove " + std::to_string(x) + " " + std::to_string(y)), 0);
+    app.pump(300ms);
+    ASSERT_EQ(xdo("click 1"), 0);
+  }
+  /// A drag with the left button from a to b, slowly enough that the app sees each step.
+  void drag(AppUnderTest& app, int x0, int y0, int x1, int y1) {
+    const std::string a = std::to_string(x0) + " " + std::to_string(y0);
+    ASSERT_EQ(xdo("mousemove " + a), 0);
+    app.pump(250ms);
+    ASSERT_EQ(xdo("mousedown 1"), 0);
+    app.pump(350ms);
+    for (int step = 1; step <= 4; ++step) {
+      const int x = x0 + (x1 - x0) * step / 4, y = y0 + (y1 - y0) * step / 4;
+      ASSERT_EQ(xdo("mousemove " + std::to_string(x) + " " + std::to_string(y)), 0);
+      app.pump(150ms);
+    }
+    app.pump(400ms);
+    ASSERT_EQ(xdo("mouseup 1"), 0);
+  }
+  void shot(AppUnderTest& app, const std::string& name) {
+    kill(app.pid(), SIGUSR1);
+    std::string path;
+    ASSERT_TRUE(app.waitFor(
+        [&](const std::string& l) {
+          if (l.rfind("screenshot ", 0) != 0) return false;
+          path = l.substr(11);
+          return true;
+        },
+        15s));
+    EXPECT_GT(std::filesystem::file_size(path), 10000u);
+    if (const char* keep = std::getenv("ICOCAL_E2E_SHOTS"))
+      std::filesystem::copy_file(path, std::filesystem::path(keep) / ("e2e-" + name + ".png"),
+                                 std::filesystem::copy_options::overwrite_existing);
+  }
+
+  std::filesystem::path dir_;
+  Xvfb x_;
+};
+
+TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
+  ASSERT_FALSE(x_.display().empty()) << "Xvfb did not start";
+  const std::string journal = (dir_ / "session.jsonl").string();
+  AppUnderTest app({"--source", "sim", "--journal", journal, "--config-dir",
+                    (dir_ / "config").string(), "--trace", "--shot-dir", (dir_ / "shots").string()},
+                   {"DISPLAY=" + x_.display(), "ICOCAL_FILE_DIALOG=none",
+                    "ICOCAL_EXPORT_DIR=" + (dir_ / "export").string()});
+  ASSERT_GT(app.pid(), 0);
+  ASSERT_TRUE(app.waitForPrefix("arcball", 60s)) << app.log;
+  app.pump(500ms);
+  shot(app, "1-start");
+
+  // The test's own copy of the hand, turned by the same arithmetic as the app's: it says
+  // where a drag leaves the sensor, so the test knows where to drag.
+  HeldSensor hand;
+  const DeviceScene scene;
+  const Mat3 camera = lookAtRotation(Vec3(scene.eye.x, scene.eye.y, scene.eye.z),
+                                     Vec3(scene.look_at.x, scene.look_at.y, scene.look_at.z));
+  const auto& targets = icosahedronTargets();
+  std::size_t expected = 0;
+  // The sensor starts flat: whichever target that is may be taken at once.
+  app.pump(3s);
+  expected = app.poses_;
+  std::vector<bool> taken(12, false);
+  if (expected == 1) {
+    int nearest = 0;
+    for (int k = 1; k < 12; ++k)
+      if (angleBetweenDeg(Vec3::UnitZ(), targets[k]) <
+          angleBetweenDeg(Vec3::UnitZ(), targets[nearest]))
+        nearest = k;
+    taken[nearest] = true;
+  }
+  for (int k = 0; k < 12; ++k) {
+    if (taken[k]) continue;
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      if (angleBetweenDeg(hand.gravityBody(), targets[k]) < 2.0) break;
+      const ViewPoint centre{app.arcball[0], app.arcball[1]};
+      const double radius = app.arcball[2];
+      const int x0 = static_cast<int>(std::lround(centre.x)),
+                y0 = static_cast<int>(std::lround(centre.y));
+      const int reach = static_cast<int>(radius * 0.95);
+      double best = 1e9;
+      int bx = x0, by = y0;
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx) {
+          HeldSensor h = hand;
+          h.turn(arcballRotation({double(x0), double(y0)}, {double(x0 + dx), double(y0 + dy)},
+                                 centre, radius, camera));
+          const double a = angleBetweenDeg(h.gravityBody(), targets[k]);
+          if (a < best) best = a, bx = x0 + dx, by = y0 + dy;
+        }
+      drag(app, x0, y0, bx, by);
+      hand.turn(arcballRotation({double(x0), double(y0)}, {double(bx), double(by)}, centre, radius,
+                                camera));
+    }
+    ASSERT_LT(angleBetweenDeg(hand.gravityBody(), targets[k]), 2.0) << "target " << k + 1;
+    ++expected;
+    ASSERT_TRUE(app.waitForPoses(expected, 40s)) << "target " << k + 1 << " not captured\n"
+                                                 << app.log;
+    if (expected == 6) shot(app, "2-half-way");
+  }
+  ASSERT_EQ(app.poses_, 12u);
+  app.pump(1s);
+  shot(app, "3-twelve-poses");
+
+  // Undo: the pose is removed, and the hold (still going on) is taken again by auto-capture.
+  ASSERT_EQ(xdo("key BackSpace"), 0);
+  ASSERT_TRUE(app.waitForPoses(11, 10s)) << app.log;
+  ASSERT_TRUE(app.waitForPoses(12, 20s)) << "not captured again after Undo\n" << app.log;
+  // Manual: auto-capture off, undo, Space captures the same hold again.
+  ASSERT_EQ(xdo("key a"), 0);
+  ASSERT_TRUE(app.waitForPrefix("notice Auto-capture off", 10s)) << app.log;
+  ASSERT_EQ(xdo("key BackSpace"), 0);
+  ASSERT_TRUE(app.waitForPoses(11, 10s)) << app.log;
+  app.pump(500ms);
+  ASSERT_EQ(xdo("key space"), 0);
+  ASSERT_TRUE(app.waitForPrefix("notice Captured target", 10s)) << app.log;
+  ASSERT_TRUE(app.waitForPoses(12, 5s)) << app.log;
+
+  // Export with the typed path: no desktop dialog, so Browse… asks for the path in the app.
+  app.pump(500ms);
+  click(app, "export_browse");
+  ASSERT_TRUE(app.waitForPrefix("rect typed_path", 10s)) << app.log;
+  shot(app, "4-typed-path");
+  const std::string saved = (dir_ / "out" / "clinic_sensor.icocal.json").string();
+  ASSERT_EQ(xdo("key ctrl+a"), 0);
+  ASSERT_EQ(xdo("type --delay 30 '" + saved + "'"), 0);
+  app.pump(300ms);
+  ASSERT_EQ(xdo("key Return"), 0);
+  ASSERT_TRUE(app.waitForPrefix("notice Saved " + saved, 15s)) << app.log;
+  auto file = readCalibrationFile(saved);
+  ASSERT_TRUE(file) << file.error().message;
+  ASSERT_EQ(file->observations.size(), 12u);
+  std::vector<bool> seen(12, false);
+  for (const Observation& o : file->observations) {
+    ASSERT_GE(o.target, 0);
+    seen[static_cast<std::size_t>(o.target)] = true;
+  }
+  for (int k = 0; k < 12; ++k) EXPECT_TRUE(seen[k]) << "target " << k + 1;
+
+  // Verify is pre-filled with the file just saved: Load, and the live |a| reads 1 g.
+  app.pump(500ms);
+  click(app, "verify_load");
+  ASSERT_TRUE(app.waitForPrefix("notice Loaded " + saved, 10s)) << app.log;
+  app.verify.clear();
+  app.pump(3s);
+  ASSERT_GE(app.verify.size(), 3u) << app.log;
+  for (double v : app.verify) EXPECT_NEAR(v, 1.0, 0.010);
+  shot(app, "5-verified");
+}
+
+}  // namespace
+}  // namespace icocal::ui
