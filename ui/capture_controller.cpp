@@ -225,7 +225,8 @@ void CaptureController::pollDialog(AppState& state) {
 void CaptureController::update(AppState& state) {
   pollDialog(state);
   if (demo_ && !demo_->finished()) {
-    if (!demo_->next(buffer_)) state.device.status = "ended";
+    // "finished", not "ended": the tour's last hold stays on screen, not greyed as stale.
+    if (!demo_->next(buffer_)) state.device.status = "finished";
     feed(buffer_);
     state.device.samples += buffer_.size();
     state.device.measured_rate_hz = 100.0;

@@ -124,8 +124,10 @@ class DeviceView final : public Panel {
                   caption);
     }
     if (!live)
-      dl->AddText(ImVec2(origin.x + 12 * sc, origin.y + 12 * sc), IM_COL32(160, 165, 175, 255),
-                  stale.empty() ? "Connect a sensor to see it here" : stale.c_str());
+      dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(),
+                  ImVec2(origin.x + 12 * sc, origin.y + 12 * sc), IM_COL32(160, 165, 175, 255),
+                  stale.empty() ? "Connect a sensor to see it here" : stale.c_str(), nullptr,
+                  size.x - 24 * sc);  // wrapped: a cut sentence says nothing
     if (holdable && live)
       dl->AddText(ImVec2(origin.x + 8 * sc, origin.y + 6 * sc), IM_COL32(160, 165, 175, 255),
                   hand.touring

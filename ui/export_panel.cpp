@@ -116,9 +116,9 @@ class ExportPanel final : public Panel {
       std::snprintf(load_path_, sizeof load_path_, "%s", state.verify_path.c_str());
     }
     if (!state.loaded) {
-      const float buttons = ImGui::CalcTextSize("LoadBrowse\xe2\x80\xa6").x +
-                            4 * ImGui::GetStyle().FramePadding.x +
-                            2 * ImGui::GetStyle().ItemSpacing.x;
+      const float buttons =
+          ImGui::CalcTextSize("Load").x + ImGui::CalcTextSize("Browse\xe2\x80\xa6").x +
+          4 * ImGui::GetStyle().FramePadding.x + 2 * ImGui::GetStyle().ItemSpacing.x + 2.0f;
       ImGui::SetNextItemWidth(-buttons);
       const bool enter =
           ImGui::InputTextWithHint("##load", "file.icocal.json", load_path_, sizeof load_path_,

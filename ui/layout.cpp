@@ -30,7 +30,7 @@ Layout computeLayout(float width, float height, float menu_height, float scale, 
   l.sphere_view = {centre_x, top, centre_w, body_h - view_h - gap};
   l.device_view = {centre_x, top + body_h - view_h, centre_w, view_h};
 
-  const float results_h = body_h * 0.70f;
+  const float results_h = body_h * 0.64f;  // Export needs room for its fields at 1280 × 800
   l.results_panel = {right_x, top, right, results_h};
   l.export_panel = {right_x, top + results_h + gap, right, body_h - results_h - gap};
   return l;

@@ -65,7 +65,10 @@ std::vector<std::string> checkLayout(const FrameLayout& f) {
       if (a > 0.3f * smaller && overlaps++ < 5) {
         const std::string in =
             g.panel >= 0 ? f.panels[static_cast<std::size_t>(g.panel)].name : "the menu bar";
-        problems.push_back(in + ": two texts overlap at " + where(g.rect));
+        problems.push_back(in + ": two texts overlap at " + where(g.rect) + " (glyph " +
+                           std::to_string(g.sequence) + ", " + std::to_string(g.rect.w) + "x" +
+                           std::to_string(g.rect.h) + ") and " + where(h.rect) + " (glyph " +
+                           std::to_string(h.sequence) + ")");
       }
     }
   }
@@ -87,10 +90,17 @@ FrameLayout collectLayout(const std::vector<PanelBox>& panels) {
   const ImTextureID font = io.Fonts->TexID;
   for (int l = 0; l < data->CmdListsCount; ++l) {
     const ImDrawList* list = data->CmdLists[l];
+    // A panel's own list, or one of its child windows ("Capture/poses_…": a scrolling
+    // table, whose rows are clipped at its edges by design).
     int panel = -1;
-    for (std::size_t p = 0; p < panels.size(); ++p)
-      if (list->_OwnerName && std::strcmp(list->_OwnerName, panels[p].name.c_str()) == 0)
-        panel = static_cast<int>(p);
+    bool child = false;
+    for (std::size_t p = 0; p < panels.size() && list->_OwnerName; ++p) {
+      const std::string& name = panels[p].name;
+      if (std::strcmp(list->_OwnerName, name.c_str()) == 0) panel = static_cast<int>(p);
+      if (std::strncmp(list->_OwnerName, name.c_str(), name.size()) == 0 &&
+          list->_OwnerName[name.size()] == '/')
+        panel = static_cast<int>(p), child = true;
+    }
     int sequence = 0;
     for (const ImDrawCmd& cmd : list->CmdBuffer) {
       if (cmd.UserCallback || cmd.TextureId != font) continue;
@@ -113,8 +123,8 @@ FrameLayout collectLayout(const std::vector<PanelBox>& panels) {
         }
         // Only what is visible: ImGui's GPU clip rectangle hides the rest, and a glyph it
         // hides in part is text cut at an edge.
-        const bool cut = x0 < cmd.ClipRect.x - 1 || y0 < cmd.ClipRect.y - 1 ||
-                         x1 > cmd.ClipRect.z + 1 || y1 > cmd.ClipRect.w + 1;
+        const bool cut = !child && (x0 < cmd.ClipRect.x - 1 || y0 < cmd.ClipRect.y - 1 ||
+                                    x1 > cmd.ClipRect.z + 1 || y1 > cmd.ClipRect.w + 1);
         x0 = std::max(x0, cmd.ClipRect.x), y0 = std::max(y0, cmd.ClipRect.y);
         x1 = std::min(x1, cmd.ClipRect.z), y1 = std::min(y1, cmd.ClipRect.w);
         if (x1 <= x0 || y1 <= y0) continue;

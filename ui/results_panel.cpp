@@ -89,7 +89,8 @@ class ResultsPanel final : public Panel {
       labelValue("Residual", text, value_x);
       helpMarker(
           "How well the poses agree with one another once calibrated: about the sensor's noise "
-          "(1\xe2\x80\x933 mg) is good. Precisely: the RMS of the residuals over the poses.");
+          "(1\xe2\x80\x93"
+          "3 mg) is good. Precisely: the RMS of the residuals over the poses.");
     }
 
     heading("Parameters (hover for \xc2\xb1 standard error)");
@@ -158,8 +159,10 @@ class ResultsPanel final : public Panel {
   void residualChart(AppState& state) {
     const SessionSnapshot& s = state.snapshot;
     const float sc = state.scale;
-    ImVec2 size(ImGui::GetContentRegionAvail().x,
-                std::max(ImGui::GetContentRegionAvail().y - 4 * sc, 70 * sc));
+    // The chart takes the room left and no more (at 1280 × 800 a minimum height pushed the
+    // panel's content below its bottom edge); too little room, no chart.
+    ImVec2 size(ImGui::GetContentRegionAvail().x, ImGui::GetContentRegionAvail().y - 4 * sc);
+    if (size.y < 36 * sc) return;
     const ImVec2 p = ImGui::GetCursorScreenPos();
     ImGui::Dummy(size);
     ImDrawList* dl = ImGui::GetWindowDrawList();

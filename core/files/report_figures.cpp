@@ -138,7 +138,7 @@ std::string coverageSvg(const CalibrationFile& f, double limit_mg) {
       svg += format(
           "<circle class=\"pose\" cx=\"%.1f\" cy=\"%.1f\" r=\"5\" fill=\"%s\" "
           "stroke=\"#000\" stroke-width=\"0.5\"><title>%s: residual %.2f mg</title></circle>\n",
-          cx[h] + r * u(0), cy - r * u(1), residualColour(res_mg, limit_mg), i + 1,
+          cx[h] + r * u(0), cy - r * u(1), residualColour(res_mg, limit_mg),
           targetLabel(o.target).c_str(), res_mg);
     }
   }
