@@ -141,11 +141,12 @@ std::string defaultExportDirectory() {
     }
   }
   const char* home = std::getenv("HOME");
-  if (documents.empty() && home) documents = std::string(home) + "/Documents";
-  // xdg-user-dir answers $HOME when no documents folder is set up.
   std::error_code ec;
-  if (documents.empty() || (home && documents == home) ||
-      !std::filesystem::is_directory(documents, ec))
+  // xdg-user-dir answers $HOME when no documents folder is set up: then ~/Documents if it
+  // is there, else the home folder itself.
+  if ((documents.empty() || (home && documents == home)) && home)
+    documents = std::string(home) + "/Documents";
+  if (documents.empty() || !std::filesystem::is_directory(documents, ec))
     return home ? std::string(home) + "/icocal" : std::string("icocal");
   return documents + "/icocal";
 }

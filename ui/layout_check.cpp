@@ -86,7 +86,15 @@ FrameLayout collectLayout(const std::vector<PanelBox>& panels) {
   f.panels = panels;
   const ImDrawData* data = ImGui::GetDrawData();
   if (!data) return f;
-  const ImVec2 white = ImGui::GetFontTexUvWhitePixel();
+  const ImVec2 white_uv = ImGui::GetFontTexUvWhitePixel();
+  // The atlas' block of baked lines (UV).
+  float lines_u0 = 2.0f, lines_u1 = -1.0f, lines_v0 = 2.0f, lines_v1 = -1.0f;
+  for (const ImVec4& l : io.Fonts->TexUvLines) {
+    lines_u0 = std::min({lines_u0, l.x, l.z});
+    lines_u1 = std::max({lines_u1, l.x, l.z});
+    lines_v0 = std::min({lines_v0, l.y, l.w});
+    lines_v1 = std::max({lines_v1, l.y, l.w});
+  }
   const ImTextureID font = io.Fonts->TexID;
   for (int l = 0; l < data->CmdListsCount; ++l) {
     const ImDrawList* list = data->CmdLists[l];
@@ -101,23 +109,41 @@ FrameLayout collectLayout(const std::vector<PanelBox>& panels) {
           list->_OwnerName[name.size()] == '/')
         panel = static_cast<int>(p), child = true;
     }
+    // Tooltips and popups cover the panels by design: not checked.
+    if (list->_OwnerName && (std::strncmp(list->_OwnerName, "##Tooltip", 9) == 0 ||
+                             std::strncmp(list->_OwnerName, "##Popup", 7) == 0 ||
+                             std::strncmp(list->_OwnerName, "##Menu_", 7) == 0))
+      continue;
     int sequence = 0;
     for (const ImDrawCmd& cmd : list->CmdBuffer) {
       if (cmd.UserCallback || cmd.TextureId != font) continue;
-      // Glyphs are quads of 6 indices whose UVs are not the atlas' white pixel.
-      for (unsigned k = 0; k + 5 < cmd.ElemCount; k += 6) {
+      // Glyphs are textured quads: four consecutive vertices indexed (a, a+1, a+2, a, a+2,
+      // a+3), their UVs off the atlas' white pixel. Other shapes (rounded frames, lines) have
+      // other index counts, so the scan steps one triangle at a time until a quad starts.
+      for (unsigned k = 0; k + 5 < cmd.ElemCount;) {
         const ImDrawIdx* idx = list->IdxBuffer.Data + cmd.IdxOffset + k;
-        const ImDrawVert& v0 = list->VtxBuffer[cmd.VtxOffset + idx[0]];
-        const ImDrawVert& v2 = list->VtxBuffer[cmd.VtxOffset + idx[2]];
-        const bool textured = std::abs(v0.uv.x - white.x) > 1e-6f ||
-                              std::abs(v0.uv.y - white.y) > 1e-6f ||
-                              std::abs(v2.uv.x - white.x) > 1e-6f;
-        if (!textured) continue;
-        // A glyph quad: idx 0..3 are its corners; its UVs differ across the quad.
-        if (v0.uv.x == v2.uv.x && v0.uv.y == v2.uv.y) continue;
+        const unsigned a = idx[0];
+        const bool quad =
+            idx[1] == a + 1 && idx[2] == a + 2 && idx[3] == a && idx[4] == a + 2 && idx[5] == a + 3;
+        if (!quad) {
+          k += 3;
+          continue;
+        }
+        k += 6;
+        const ImDrawVert& v0 = list->VtxBuffer[static_cast<int>(cmd.VtxOffset + a)];
+        const ImDrawVert& v2 = list->VtxBuffer[static_cast<int>(cmd.VtxOffset + a + 2)];
+        const bool white =
+            std::abs(v0.uv.x - white_uv.x) < 1e-6f && std::abs(v0.uv.y - white_uv.y) < 1e-6f;
+        if (white || (v0.uv.x == v2.uv.x && v0.uv.y == v2.uv.y)) continue;
+        // Thick anti-aliased lines are textured quads too, from the atlas' baked line band.
+        const auto inLines = [&](const ImVec2& uv) {
+          return uv.x >= lines_u0 - 1e-6f && uv.x <= lines_u1 + 1e-6f && uv.y >= lines_v0 - 1e-6f &&
+                 uv.y <= lines_v1 + 1e-6f;
+        };
+        if (inLines(v0.uv) && inLines(v2.uv)) continue;
         float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
-        for (int c = 0; c < 6; ++c) {
-          const ImDrawVert& v = list->VtxBuffer[cmd.VtxOffset + idx[c]];
+        for (unsigned c = 0; c < 4; ++c) {
+          const ImDrawVert& v = list->VtxBuffer[static_cast<int>(cmd.VtxOffset + a + c)];
           x0 = std::min(x0, v.pos.x), y0 = std::min(y0, v.pos.y);
           x1 = std::max(x1, v.pos.x), y1 = std::max(y1, v.pos.y);
         }

@@ -37,13 +37,13 @@ std::string pageHead(const CalibrationFile& f) {
   h += "<title>Accelerometer calibration: " + esc(f.sensor.name) + ", " + esc(f.created) +
        "</title>\n";
   h += R"(<style>
-@page { size: A4; margin: 14mm; }
+@page { size: A4; margin: 10mm; }
 * { box-sizing: border-box; }
-body { font-family: "DejaVu Sans", Arial, Helvetica, sans-serif; font-size: 10pt; color: #111;
+body { font-family: "DejaVu Sans", Arial, Helvetica, sans-serif; font-size: 9pt; color: #111;
        max-width: 190mm; margin: 0 auto; padding: 8px; -webkit-print-color-adjust: exact;
        print-color-adjust: exact; }
 h1 { font-size: 17pt; margin: 0 0 2px 0; }
-h2 { font-size: 12.5pt; margin: 14px 0 6px 0; border-bottom: 1px solid #999; }
+h2 { font-size: 11pt; margin: 8px 0 4px 0; border-bottom: 1px solid #999; }
 .sub { color: #444; margin: 0 0 8px 0; }
 table { border-collapse: collapse; width: 100%; }
 th, td { text-align: left; padding: 2px 6px; border-bottom: 1px solid #ddd; vertical-align: top; }
@@ -55,11 +55,10 @@ td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; white-sp
 .verdict ul { margin: 0; padding-left: 18px; }
 .figures { display: flex; flex-wrap: wrap; gap: 10px; }
 .figure { flex: 1 1 90mm; page-break-inside: avoid; break-inside: avoid; }
-.figure svg { width: 100%; height: auto; }
+.figure svg { width: 100%; height: auto; max-height: 62mm; }
 .legend span { display: inline-block; width: 10px; height: 10px; margin: 0 3px 0 10px; }
 .small { font-size: 9pt; color: #444; }
 section { page-break-inside: avoid; break-inside: avoid; }
-#figures { page-break-before: always; break-before: page; }
 .record td { height: 7mm; }
 .blank { border-bottom: 1px solid #777; display: inline-block; min-width: 100%; }
 .signature { display: flex; gap: 12mm; margin-top: 12mm; }
@@ -287,8 +286,8 @@ window.addEventListener('error', function () {
 
 std::string calibrationReportHtml(const CalibrationFile& f, const std::string& source_name,
                                   const VerdictThresholds& th, const ReportRecord& record) {
-  // Page 1: who, what, the verdict and the numbers. Page 2: the figures, the poses, the
-  // signature.
+  // Two A4 pages (Chromium's print of tests/data/golden.icocal.json: 2): who, what, the
+  // verdict and the numbers first; the figures, the poses and the signature after.
   std::string h = pageHead(f);
   h += headerHtml(f, source_name);
   h += verdictHtml(judgeCalibration(f, th));

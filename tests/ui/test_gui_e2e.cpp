@@ -15,12 +15,12 @@
 
 #include <array>
 #include <chrono>
-#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
@@ -73,12 +73,20 @@ class Xvfb {
                   "-nolisten", "tcp"},
                  {}, -1);
     close(fds[1]);
-    pollfd p{fds[0], POLLIN, 0};
-    if (::poll(&p, 1, 20000) > 0) {
+    // Xvfb writes the display number and a newline once it accepts connections.
+    std::string number;
+    const auto end = Clock::now() + 20s;
+    while (Clock::now() < end && number.find('\n') == std::string::npos) {
+      pollfd p{fds[0], POLLIN, 0};
+      if (::poll(&p, 1, 1000) <= 0) continue;
       char buffer[32] = {};
       const ssize_t n = read(fds[0], buffer, sizeof buffer - 1);
-      if (n > 0) display_ = ":" + std::string(buffer, static_cast<std::size_t>(n - 1));
+      if (n <= 0) break;
+      number.append(buffer, static_cast<std::size_t>(n));
     }
+    while (!number.empty() && (number.back() == '\n' || number.back() == ' ')) number.pop_back();
+    if (!number.empty() && number.find_first_not_of("0123456789") == std::string::npos)
+      display_ = ":" + number;
     close(fds[0]);
   }
   ~Xvfb() {

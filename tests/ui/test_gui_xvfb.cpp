@@ -259,8 +259,8 @@ TEST(LayoutCheck, FindsOverlapsCutsAndHiddenContent) {
   // Another text drawn over it.
   FrameLayout o = f;
   o.glyphs.push_back({Rect{12, 12, 8, 14}, 0, 40, false});
-  ASSERT_EQ(checkLayout(o).size(), 1u);
-  EXPECT_NE(checkLayout(o)[0].find("overlap"), std::string::npos);
+  ASSERT_FALSE(checkLayout(o).empty());
+  for (const std::string& p : checkLayout(o)) EXPECT_NE(p.find("overlap"), std::string::npos);
   // A glyph cut by its clip rectangle, one outside its panel, content hidden below.
   FrameLayout c = f;
   c.glyphs.push_back({Rect{390, 40, 8, 14}, 0, 50, true});

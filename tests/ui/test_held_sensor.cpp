@@ -74,7 +74,7 @@ TEST(HeldSensor, TheTremorIsThereAndTheSensorStillReadsAsStill) {
   // 100 Hz, finds the hold still within its hold time.
   const SimulatedSensor sensor = SimulatedSensor::adxl345(3);
   std::mt19937_64 rng(5);
-  StillnessDetector detector;
+  StillnessDetector detector({}, sensor.units);
   bool still = false;
   for (int i = 0; i < 400 && !still; ++i) {
     const double t = i * 0.01;
