@@ -248,7 +248,10 @@ void App::trace() {
   const std::size_t poses = state_.snapshot.poses.size();
   if (poses != traced_poses_) {
     traced_poses_ = poses;
-    std::printf("poses %zu\n", poses);
+    std::printf("poses %zu", poses);
+    for (std::size_t k = 0; k < state_.snapshot.target_captured.size(); ++k)
+      if (state_.snapshot.target_captured[k]) std::printf(" %zu", k + 1);  // targets captured
+    std::printf("\n");
   }
   if (state_.loaded && std::isfinite(state_.loaded->live_norm_g) &&
       state_.time_s - traced_verify_t_ >= 0.5) {

@@ -160,6 +160,7 @@ class AppUnderTest {
   std::map<std::string, std::array<double, 4>> rects;
   std::array<double, 3> arcball{0, 0, 0};
   std::size_t poses_ = 0;
+  std::vector<bool> captured = std::vector<bool>(12, false);  ///< targets captured (0-based)
   std::vector<double> verify;
   std::string log;
 
@@ -178,6 +179,9 @@ class AppUnderTest {
       in >> arcball[0] >> arcball[1] >> arcball[2];
     } else if (kind == "poses") {
       in >> poses_;
+      captured.assign(12, false);
+      for (int t = 0; in >> t;)
+        if (t >= 1 && t <= 12) captured[static_cast<std::size_t>(t - 1)] = true;
     } else if (kind == "verify") {
       double v = 0;
       in >> v;
@@ -270,21 +274,11 @@ TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
   const Mat3 camera = lookAtRotation(Vec3(scene.eye.x, scene.eye.y, scene.eye.z),
                                      Vec3(scene.look_at.x, scene.look_at.y, scene.look_at.z));
   const auto& targets = icosahedronTargets();
-  std::size_t expected = 0;
-  // The sensor starts flat: whichever target that is may be taken at once.
+  // The sensor starts flat: the target nearest to that may be taken at once.
   app.pump(3s);
-  expected = app.poses_;
-  std::vector<bool> taken(12, false);
-  if (expected == 1) {
-    int nearest = 0;
-    for (int k = 1; k < 12; ++k)
-      if (angleBetweenDeg(Vec3::UnitZ(), targets[k]) <
-          angleBetweenDeg(Vec3::UnitZ(), targets[nearest]))
-        nearest = k;
-    taken[nearest] = true;
-  }
+  std::size_t expected = app.poses_;
   for (int k = 0; k < 12; ++k) {
-    if (taken[k]) continue;
+    if (app.captured[static_cast<std::size_t>(k)]) continue;  // taken already (the flat pose)
     for (int attempt = 0; attempt < 4; ++attempt) {
       if (angleBetweenDeg(hand.gravityBody(), targets[k]) < 2.0) break;
       const ViewPoint centre{app.arcball[0], app.arcball[1]};
@@ -308,8 +302,11 @@ TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
     }
     ASSERT_LT(angleBetweenDeg(hand.gravityBody(), targets[k]), 2.0) << "target " << k + 1;
     ++expected;
-    ASSERT_TRUE(app.waitForPoses(expected, 40s)) << "target " << k + 1 << " not captured\n"
-                                                 << app.log;
+    const std::size_t t = static_cast<std::size_t>(k);
+    ASSERT_TRUE(app.waitFor([&](const std::string&) { return app.captured[t]; }, 40s) ||
+                app.captured[t])
+        << "target " << k + 1 << " not captured\n"
+        << app.log;
     if (expected == 6) shot(app, "2-half-way");
   }
   ASSERT_EQ(app.poses_, 12u);
