@@ -264,6 +264,8 @@ TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
                     "ICOCAL_EXPORT_DIR=" + (dir_ / "export").string()});
   ASSERT_GT(app.pid(), 0);
   ASSERT_TRUE(app.waitForPrefix("arcball", 60s)) << app.log;
+  // No window manager gives the window the keyboard: the test does, as a desktop would.
+  ASSERT_EQ(xdo("search --sync --name icocal windowfocus --sync"), 0);
   app.pump(500ms);
   shot(app, "1-start");
 
