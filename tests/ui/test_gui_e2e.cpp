@@ -212,6 +212,13 @@ class E2E : public ::testing::Test {
     const std::string command = "DISPLAY=" + x_.display() + " xdotool " + args;
     return std::system(command.c_str());
   }
+  /// A key held long enough for a frame to see it down (a press and release between two
+  /// frames is lost by ImGui 1.86's key state).
+  void key(AppUnderTest& app, const std::string& name) {
+    ASSERT_EQ(xdo("keydown " + name), 0);
+    app.pump(300ms);
+    ASSERT_EQ(xdo("keyup " + name), 0);
+  }
   void click(AppUnderTest& app, const std::string& name) {
     ASSERT_TRUE(app.rects.count(name)) << name << " not drawn\n" << app.log;
     const auto r = app.rects[name];
@@ -316,16 +323,16 @@ TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
   shot(app, "3-twelve-poses");
 
   // Undo: the pose is removed, and the hold (still going on) is taken again by auto-capture.
-  ASSERT_EQ(xdo("key BackSpace"), 0);
+  key(app, "BackSpace");
   ASSERT_TRUE(app.waitForPoses(11, 10s)) << app.log;
   ASSERT_TRUE(app.waitForPoses(12, 20s)) << "not captured again after Undo\n" << app.log;
   // Manual: auto-capture off, undo, Space captures the same hold again.
-  ASSERT_EQ(xdo("key a"), 0);
+  key(app, "a");
   ASSERT_TRUE(app.waitForPrefix("notice Auto-capture off", 10s)) << app.log;
-  ASSERT_EQ(xdo("key BackSpace"), 0);
+  key(app, "BackSpace");
   ASSERT_TRUE(app.waitForPoses(11, 10s)) << app.log;
   app.pump(500ms);
-  ASSERT_EQ(xdo("key space"), 0);
+  key(app, "space");
   ASSERT_TRUE(app.waitForPrefix("notice Captured target", 10s)) << app.log;
   ASSERT_TRUE(app.waitForPoses(12, 5s)) << app.log;
 
@@ -335,10 +342,10 @@ TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
   ASSERT_TRUE(app.waitForPrefix("rect typed_path", 10s)) << app.log;
   shot(app, "4-typed-path");
   const std::string saved = (dir_ / "out" / "clinic_sensor.icocal.json").string();
-  ASSERT_EQ(xdo("key ctrl+a"), 0);
+  key(app, "ctrl+a");
   ASSERT_EQ(xdo("type --delay 30 '" + saved + "'"), 0);
   app.pump(300ms);
-  ASSERT_EQ(xdo("key Return"), 0);
+  key(app, "Return");
   ASSERT_TRUE(app.waitForPrefix("notice Saved " + saved, 15s)) << app.log;
   auto file = readCalibrationFile(saved);
   ASSERT_TRUE(file) << file.error().message;
