@@ -318,12 +318,56 @@ CalibrationFile fromJsonOrThrow(const Json& doc) {
     throw FieldError{"fit.residuals_g",
                      "has " + std::to_string(fit.residuals_g.size()) + " residuals for " +
                          std::to_string(f.observations.size()) + " observations"};
+  // Optional keys (absent from files of earlier icocal and from desk-only fits).
+  static const Json kNull = nullptr, kEmpty = Json::array(), kFalse = false;
+  const auto optional = [&](const char* name, const Json& fallback) -> const Json& {
+    auto it = doc.find(name);
+    return it == doc.end() ? fallback : *it;
+  };
+  const Json& temperature = optional("temperature", kNull);
+  if (!temperature.is_null()) {
+    requireObject(temperature, "temperature");
+    TemperatureTerm t;
+    t.coefficients_g_per_c = vec3(member(temperature, "temperature", "coefficients_g_per_c"),
+                                  "temperature.coefficients_g_per_c");
+    t.reference_c =
+        finiteNumber(member(temperature, "temperature", "reference_c"), "temperature.reference_c");
+    t.stderr_g_per_c =
+        vec3(member(temperature, "temperature", "stderr_g_per_c"), "temperature.stderr_g_per_c");
+    for (int i = 0; i < 3; ++i)
+      if (t.stderr_g_per_c(i) < 0)
+        throw FieldError{"temperature.stderr_g_per_c", "has a negative standard error"};
+    f.temperature = t;
+  }
+  const Json& sources = requireArray(optional("sources", kEmpty), "sources", -1);
+  for (std::size_t i = 0; i < sources.size(); ++i) {
+    const std::string path = index("sources", i);
+    requireObject(sources[i], path);
+    CalibrationSource src;
+    src.kind = text(member(sources[i], path, "kind"), key(path, "kind"));
+    if (src.kind != "desk" && src.kind != "free-living")
+      throw FieldError{key(path, "kind"), "is \"" + src.kind + "\"; expected desk or free-living"};
+    src.input = text(member(sources[i], path, "input"), key(path, "input"));
+    src.observations = std::size_t(integer(member(sources[i], path, "observations"),
+                                           key(path, "observations"), 0, INT64_C(1) << 53));
+    src.hours = nonNegative(member(sources[i], path, "hours"), key(path, "hours"));
+    f.sources.push_back(src);
+  }
+  const Json& failed = optional("failed", kFalse);
+  if (!failed.is_boolean())
+    throw FieldError{"failed", "is " + typeName(failed) + "; expected a boolean"};
+  f.failed = failed.get<bool>();
+  const Json& reasons = requireArray(optional("failed_reasons", kEmpty), "failed_reasons", -1);
+  for (std::size_t i = 0; i < reasons.size(); ++i)
+    f.failed_reasons.push_back(text(reasons[i], index("failed_reasons", i)));
+
   for (std::size_t i = 0; i < f.observations.size(); ++i) {
-    const double r = fit.calibration.apply(f.observations[i].mean).norm() - 1.0;
+    const double r =
+        f.calibratedFromG(f.observations[i].mean, f.observations[i].temperature).norm() - 1.0;
     if (!(std::abs(r - fit.residuals_g[i]) <= kResidualTolerance_g))
       throw FieldError{index("fit.residuals_g", i),
                        "does not match observation " + std::to_string(i) +
-                           " under S and O (|S(V+O)|−1 = " + std::to_string(r) +
+                           " under S, O and K (|S(V+O+K(T−T0))|−1 = " + std::to_string(r) +
                            " g): the file was edited or is corrupt"};
   }
   return f;
@@ -408,6 +452,20 @@ nlohmann::ordered_json calibrationFileToJson(const CalibrationFile& f) {
                 {"warnings", fit.warnings}};
   doc["observations"] = Json::array();
   for (const Observation& o : f.observations) doc["observations"].push_back(observationToJson(o));
+  if (f.temperature)
+    doc["temperature"] = {{"coefficients_g_per_c", vec3ToJson(f.temperature->coefficients_g_per_c)},
+                          {"reference_c", f.temperature->reference_c},
+                          {"stderr_g_per_c", vec3ToJson(f.temperature->stderr_g_per_c)}};
+  if (!f.sources.empty()) doc["sources"] = Json::array();
+  for (const CalibrationSource& s : f.sources)
+    doc["sources"].push_back({{"kind", s.kind},
+                              {"input", s.input},
+                              {"observations", s.observations},
+                              {"hours", s.hours}});
+  if (f.failed) {
+    doc["failed"] = true;
+    doc["failed_reasons"] = f.failed_reasons;
+  }
   return doc;
 }
 

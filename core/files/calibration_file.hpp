@@ -5,6 +5,8 @@
 // refused with a message naming the field, and nothing is half-loaded.
 #pragma once
 
+#include <cmath>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -29,6 +31,22 @@ inline constexpr const char* kCalibrationModel = "symmetric-9";
 /// Usual file name ending.
 inline constexpr const char* kCalibrationFileExtension = ".icocal.json";
 
+/// The optional temperature term of A = S (V + O + K (T − T0)) (free-living autocalibration,
+/// docs/autocal.md). Without it the file's model is the plain symmetric-9.
+struct TemperatureTerm {
+  Vec3 coefficients_g_per_c = Vec3::Zero();  ///< K (g/°C)
+  double reference_c = 0.0;                  ///< T0 (°C)
+  Vec3 stderr_g_per_c = Vec3::Zero();        ///< standard errors of K
+};
+
+/// Where the observations of a fit came from: a desk session or a free-living recording.
+struct CalibrationSource {
+  std::string kind;              ///< "desk" or "free-living"
+  std::string input;             ///< the recording's path as given, or the prior calibration file's
+  std::size_t observations = 0;  ///< poses or still epochs contributed
+  double hours = 0.0;            ///< of recording scanned (free-living), 0 for a desk session
+};
+
 /// Everything a calibration file holds.
 struct CalibrationFile {
   SensorIdentity sensor;  ///< identity, raw units, nominal sensitivity/zero/range, rate
@@ -40,11 +58,29 @@ struct CalibrationFile {
   FitResult fit;
   /// The observations the fit used, in the order of fit.residuals_g (all finite).
   std::vector<Observation> observations;
+  /// The temperature term, when the fit has one (key "temperature", null otherwise).
+  std::optional<TemperatureTerm> temperature;
+  /// Where the observations came from (key "sources"; empty in files of older icocal).
+  std::vector<CalibrationSource> sources;
+  /// True when written although its verdict failed (`icocal autocal --force`): key "failed",
+  /// with the reasons in "failed_reasons". Apply refuses such a file unless forced.
+  bool failed = false;
+  std::vector<std::string> failed_reasons;
 
   /// The calibration A = S (V + O).
   const Calibration& calibration() const { return fit.calibration; }
-  /// Calibrated acceleration (g) of a raw sample in the sensor's units: S ((raw − zero)/k + O).
-  Vec3 calibratedG(const Sample& raw) const { return fit.calibration.apply(sensor.input.toG(raw)); }
+  /// Calibrated acceleration (g) of a reading v (g) at temperature t (°C): S (v + O + K (t − T0)),
+  /// the temperature term left out when the file has none or t is NaN.
+  Vec3 calibratedFromG(const Vec3& v, double t) const {
+    if (!temperature || std::isnan(t)) return fit.calibration.apply(v);
+    return fit.calibration.S * (v + fit.calibration.O +
+                                temperature->coefficients_g_per_c * (t - temperature->reference_c));
+  }
+  /// Calibrated acceleration (g) of a raw sample in the sensor's units:
+  /// S ((raw − zero)/k + O + K (T − T0)).
+  Vec3 calibratedG(const Sample& raw) const {
+    return calibratedFromG(sensor.input.toG(raw), raw.temperature);
+  }
 };
 
 /// Builds a file record from a fit and the observations passed to fitCalibration, stamped with
