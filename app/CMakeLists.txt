@@ -11,8 +11,9 @@ add_executable(icocal
   cmd_inspect.cpp
   cmd_convert.cpp
   cmd_demo.cpp
+  cmd_autocal.cpp
 )
-target_link_libraries(icocal PRIVATE icocal_core CLI11::CLI11 icocal_warnings)
+target_link_libraries(icocal PRIVATE icocal_core CLI11::CLI11 icocal_warnings Threads::Threads)
 if(ICOCAL_BUILD_DEVICES)
   target_compile_definitions(icocal PRIVATE ICOCAL_WITH_DEVICES=1)
   target_sources(icocal PRIVATE cmd_devices.cpp cmd_send.cpp)

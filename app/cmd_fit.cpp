@@ -2,7 +2,13 @@
 #include <cmath>
 #include <cstdio>
 
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <sstream>
 #include "app/commands.hpp"
+
+#include "core/files/autocal_run.hpp"
 #include "core/files/fit_json.hpp"
 #include "core/files/recording.hpp"
 #include "core/model/fit.hpp"
@@ -15,7 +21,160 @@ struct FitArgs {
   double scale = 1.0;
   std::string method = "geometric";
   bool json = false;
+  bool temperature = false;  ///< fit A = S (V + O + K (T − T0)) to window means
+  std::string columns;       ///< X,Y,Z[,T] column names when the header differs
 };
+
+// --- `fit --temperature`: a table of window means (GGIR's spheredata, actipy's, or ours) -----
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      out.push_back(field);
+      field.clear();
+    } else if (c != '\r') {
+      field += c;
+    }
+  }
+  out.push_back(field);
+  for (std::string& f : out) {
+    const auto a = f.find_first_not_of(" \t"), b = f.find_last_not_of(" \t");
+    f = a == std::string::npos ? std::string() : f.substr(a, b - a + 1);
+  }
+  return out;
+}
+
+/// Reads window means: columns x,y,z (or meanx,meany,meanz) and temperature (or temp), or the
+/// names --columns gives; sdx,sdy,sdz when present. Rows that do not parse are counted.
+Result<std::vector<StillEpoch>> readWindowTable(const std::string& path, const std::string& columns,
+                                                double scale, std::size_t& bad_rows) {
+  std::ifstream in(path);
+  if (!in) return Error{"cannot open " + path};
+  std::string line;
+  while (std::getline(in, line) && (line.empty() || line[0] == '#')) {
+  }
+  std::vector<std::string> header = splitCsv(line);
+  for (std::string& h : header) h = lower(h);
+  const auto find = [&](std::initializer_list<const char*> names) {
+    for (const char* n : names)
+      for (std::size_t i = 0; i < header.size(); ++i)
+        if (header[i] == n) return static_cast<int>(i);
+    return -1;
+  };
+  int col[4] = {find({"x", "meanx", "mean_x"}), find({"y", "meany", "mean_y"}),
+                find({"z", "meanz", "mean_z"}), find({"temperature", "temp", "t_c"})};
+  if (!columns.empty()) {
+    const std::vector<std::string> names = splitCsv(columns);
+    if (names.size() != 3 && names.size() != 4)
+      return Error{"--columns takes X,Y,Z or X,Y,Z,T (column names of " + path + ")"};
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const std::string want = lower(names[k]);
+      const auto it = std::find(header.begin(), header.end(), want);
+      if (it == header.end())
+        return Error{path + " has no column '" + names[k] + "' (its header: " + line + ")"};
+      col[k] = static_cast<int>(it - header.begin());
+    }
+    if (names.size() == 3) col[3] = -1;
+  }
+  for (int k = 0; k < 3; ++k)
+    if (col[k] < 0)
+      return Error{path + " has no x, y and z columns (header: " + line +
+                   "); name them with --columns X,Y,Z,T"};
+  const int sd[3] = {find({"sdx", "sd_x"}), find({"sdy", "sd_y"}), find({"sdz", "sd_z"})};
+  std::vector<StillEpoch> out;
+  std::uint32_t row = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const std::vector<std::string> f = splitCsv(line);
+    const auto value = [&](int c, double& v) {
+      if (c < 0 || c >= static_cast<int>(f.size())) return false;
+      std::istringstream ss(f[static_cast<std::size_t>(c)]);
+      ss.imbue(std::locale::classic());
+      return static_cast<bool>(ss >> v);
+    };
+    StillEpoch e;
+    double v[3];
+    if (!value(col[0], v[0]) || !value(col[1], v[1]) || !value(col[2], v[2])) {
+      ++bad_rows;
+      continue;
+    }
+    e.mean = Vec3(v[0], v[1], v[2]) / scale;
+    double t = NAN;
+    if (col[3] >= 0 && !value(col[3], t)) t = NAN;
+    e.temperature = t;
+    for (int k = 0; k < 3; ++k) {
+      double s = 0;
+      e.sd(k) = sd[k] >= 0 && value(sd[k], s) ? s / scale : 0.0;
+    }
+    e.run = ++row;
+    out.push_back(e);
+  }
+  return out;
+}
+
+int runTemperatureFit(const FitArgs& args) {
+  std::size_t bad = 0;
+  auto epochs = readWindowTable(args.input, args.columns, args.scale, bad);
+  if (!epochs) {
+    std::fprintf(stderr, "icocal fit: %s\n", epochs.error().message.c_str());
+    return 1;
+  }
+  AutocalReport report;
+  report.input = args.input;
+  report.epochs = std::move(*epochs);
+  AutocalRunOptions options;
+  options.fit.temperature = args.temperature ? TemperatureMode::kAuto : TemperatureMode::kOff;
+  judgeAutocalibration(report, options);
+  if (!report.fit) {
+    std::fprintf(stderr, "icocal fit: cannot calibrate from %s: %s\n", args.input.c_str(),
+                 report.fit_error.c_str());
+    return 1;
+  }
+  const AutocalFit& f = *report.fit;
+  if (args.json) {
+    auto j = autocalReportToJson(report);
+    j["malformed_rows"] = bad;
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  const Params12 p = f.calibration.toParams();
+  std::printf("Calibration A = S (V + O%s), %s, robust geometric fit of %zu windows\n",
+              f.calibration.uses_temperature ? " + K (T − T0)" : "",
+              std::string(toString(f.model)).c_str(), f.epochs);
+  for (int k = 0; k < kTemperatureParameterCount; ++k) {
+    if (std::find(f.held.begin(), f.held.end(), kTemperatureParameterNames[k]) != f.held.end())
+      continue;
+    if (k < 6)
+      std::printf("  %-3s = %10.6f ± %.6f\n", kTemperatureParameterNames[k], p(k),
+                  f.standard_errors(k));
+    else if (k < 9)
+      std::printf("  %-3s = %9.3f ± %.3f mg\n", kTemperatureParameterNames[k], 1000 * p(k),
+                  1000 * f.standard_errors(k));
+    else
+      std::printf("  %-3s = %9.4f ± %.4f mg/°C\n", kTemperatureParameterNames[k], 1000 * p(k),
+                  1000 * f.standard_errors(k));
+  }
+  std::printf("  %s\n", f.temperature_reason.c_str());
+  std::printf("calibration error         %.2f mg → %.2f mg (mean |(|a| − 1 g)|)\n",
+              f.error_before_mg, f.error_after_mg);
+  std::printf("D-efficiency (posterior)  %.2f %%\n", 100 * f.design.d_efficiency);
+  std::printf("G-efficiency              %.2f %%\n", 100 * f.design.g_efficiency);
+  std::printf(
+      "robust loss               Huber (c = %.1f), %zu windows down-weighted, %zu rejected\n",
+      AutocalOptions{}.huber_c, f.downweighted, f.rejected);
+  if (bad) std::printf("rejected rows             %zu\n", bad);
+  return 0;
+}
 
 void printFit(const FitResult& fit, double fallback_sigma_g) {
   const Params p = fit.calibration.toParams();
@@ -51,6 +210,7 @@ void printFit(const FitResult& fit, double fallback_sigma_g) {
 }
 
 int runFit(const FitArgs& args) {
+  if (args.temperature || !args.columns.empty()) return runTemperatureFit(args);
   const auto method = parseFitMethod(args.method);
   if (!method) {
     std::fprintf(stderr, "icocal fit: unknown method '%s' (use geometric, closed or recursive)\n",
@@ -110,6 +270,12 @@ void addFitCommand(CLI::App& cli, Run& run) {
   cmd->add_option("--scale", args->scale, "Input units per g (default 1: input in g)");
   cmd->add_option("--method", args->method, "geometric (default), closed or recursive");
   cmd->add_flag("--json", args->json, "Print JSON");
+  cmd->add_flag("--temperature", args->temperature,
+                "Window means with a temperature column: fit A = S (V + O + K (T − T0)) "
+                "robustly, as `autocal` does");
+  cmd->add_option(
+      "--columns", args->columns,
+      "Column names X,Y,Z[,T] when the header differs (e.g. meanx,meany,meanz,temperature)");
   cmd->callback([&run, args] { run = [args] { return runFit(*args); }; });
 }
 

@@ -23,5 +23,6 @@ void addCalibrateCommand(CLI::App& cli, Run& run);
 void addInspectCommand(CLI::App& cli, Run& run);
 void addConvertCommand(CLI::App& cli, Run& run);
 void addDemoCommand(CLI::App& cli, Run& run);
+void addAutocalCommand(CLI::App& cli, Run& run);
 
 }  // namespace icocal::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   icocal::cli::addInspectCommand(cli, run);
   icocal::cli::addConvertCommand(cli, run);
   icocal::cli::addDemoCommand(cli, run);
+  icocal::cli::addAutocalCommand(cli, run);
 
   CLI11_PARSE(cli, argc, argv);
   try {

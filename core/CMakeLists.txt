@@ -11,8 +11,11 @@ add_library(icocal_core STATIC
   model/model.cpp
   model/design.cpp
   model/fit.cpp
+  model/autocal_fit.cpp
   capture/simulator.cpp
   capture/stillness.cpp
+  capture/free_living.cpp
+  capture/epoch_finder.cpp
   capture/session.cpp
   capture/journal.cpp
   capture/durable.cpp
@@ -29,6 +32,7 @@ add_library(icocal_core STATIC
   files/gt3x_reader.cpp
   files/geneactiv_reader.cpp
   files/axivity_key.cpp
+  files/autocal_run.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icocal_core
