@@ -5,6 +5,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include <fstream>
+
+#include "core/files/cwa_reader.hpp"
+#include "core/files/geneactiv_reader.hpp"
+#include "core/files/gt3x_reader.hpp"
 #include "core/files/recording.hpp"
 
 namespace icocal {
@@ -155,34 +160,81 @@ void judgeAutocalibration(AutocalReport& report, const AutocalRunOptions& option
 Result<AutocalReport> autocalibrateRecording(const std::string& path,
                                              const AutocalRunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  auto reader = RecordingReader::open(path);
-  if (!reader) return reader.error();
   AutocalReport report;
   report.input = path;
   report.epoch_s = options.epochs.epoch_s;
   EpochFinder finder(options.epochs);
-  const InputUnits& u = options.units;
-  const bool identity = u.sensitivity == 1.0 && u.zero.isZero();
-  Sample s;
-  std::uint64_t n = 0;
-  const std::uint64_t total = reader->totalBytes();
-  while (reader->next(s)) {
-    if (!identity) {
-      const Vec3 g = u.toG(s);
-      s.axes = {g(0), g(1), g(2)};
+  // The wearable formats by their first bytes (as openFormatReader will, once it lands);
+  // anything else is text.
+  unsigned char magic[64] = {};
+  std::size_t got = 0;
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (probe) {
+      probe.read(reinterpret_cast<char*>(magic), sizeof magic);
+      got = static_cast<std::size_t>(probe.gcount());
     }
-    finder.add(s);
-    if ((++n & 0xFFFFF) == 0 && options.progress && total > 0 &&
-        !options.progress(0.9 * static_cast<double>(reader->bytesRead()) /
-                          static_cast<double>(total)))
-      return Error{"cancelled"};
   }
-  if (reader->readError()) return *reader->readError();
+  const RecordingFormat format =
+      path == "-" ? RecordingFormat::kCsv : detectRecordingFormat({magic, got});
+  if (format != RecordingFormat::kCsv) {
+    Result<std::unique_ptr<FormatReader>> opened = Error{""};
+    if (format == RecordingFormat::kCwa) {
+      auto r = CwaReader::open(path);
+      opened = r ? Result<std::unique_ptr<FormatReader>>(std::move(*r)) : r.error();
+    } else if (format == RecordingFormat::kGt3x) {
+      auto r = Gt3xReader::open(path);
+      opened = r ? Result<std::unique_ptr<FormatReader>>(std::move(*r)) : r.error();
+    } else {
+      auto r = GeneActivReader::open(path);
+      opened = r ? Result<std::unique_ptr<FormatReader>>(std::move(*r)) : r.error();
+    }
+    if (!opened) return opened.error();
+    FormatReader& reader = **opened;
+    const RecordingInfo& info = reader.info();
+    report.format = std::string(toString(info.format));
+    report.device = info.device;
+    report.serial = info.serial;
+    report.unix_time = info.unix_time;
+    EpochOptions eo = options.epochs;
+    if (!std::isfinite(eo.range_g)) eo.range_g = info.range_g;
+    finder = EpochFinder(eo);
+    std::vector<Sample> block;
+    std::uint64_t blocks = 0;
+    while (reader.readBlock(block)) {
+      for (const Sample& s : block) finder.add(s);
+      if ((++blocks & 0x3FF) == 0 && options.progress && reader.counts().total_bytes > 0 &&
+          !options.progress(0.9 * static_cast<double>(reader.counts().bytes_read) /
+                            static_cast<double>(reader.counts().total_bytes)))
+        return Error{"cancelled"};
+    }
+    if (reader.readError()) return *reader.readError();
+  } else {
+    auto reader = RecordingReader::open(path);
+    if (!reader) return reader.error();
+    const InputUnits& u = options.units;
+    const bool identity = u.sensitivity == 1.0 && u.zero.isZero();
+    Sample s;
+    std::uint64_t n = 0;
+    const std::uint64_t total = reader->totalBytes();
+    while (reader->next(s)) {
+      if (!identity) {
+        const Vec3 g = u.toG(s);
+        s.axes = {g(0), g(1), g(2)};
+      }
+      finder.add(s);
+      if ((++n & 0xFFFFF) == 0 && options.progress && total > 0 &&
+          !options.progress(0.9 * static_cast<double>(reader->bytesRead()) /
+                            static_cast<double>(total)))
+        return Error{"cancelled"};
+    }
+    if (reader->readError()) return *reader->readError();
+    report.malformed_rows = reader->malformedCount();
+  }
   finder.finish();
   report.counts = finder.counts();
   report.rate_hz = finder.rateHz();
   report.start_unix_s = report.counts.t_first;
-  report.malformed_rows = reader->malformedCount();
   report.epochs = finder.takeEpochs();
   AutocalRunOptions o = options;
   if (options.progress) o.fit.progress = [&](double f) { return options.progress(0.9 + 0.1 * f); };
