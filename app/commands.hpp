@@ -24,5 +24,6 @@ void addInspectCommand(CLI::App& cli, Run& run);
 void addConvertCommand(CLI::App& cli, Run& run);
 void addDemoCommand(CLI::App& cli, Run& run);
 void addAutocalCommand(CLI::App& cli, Run& run);
+void addSimulateCommand(CLI::App& cli, Run& run);
 
 }  // namespace icocal::cli

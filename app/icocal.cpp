@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   icocal::cli::addConvertCommand(cli, run);
   icocal::cli::addDemoCommand(cli, run);
   icocal::cli::addAutocalCommand(cli, run);
+  icocal::cli::addSimulateCommand(cli, run);
 
   CLI11_PARSE(cli, argc, argv);
   try {
