@@ -1,0 +1,184 @@
+// `icocal autocal` and `icocal simulate` as a user runs them: real .cwa and CSV files on disk,
+// a real process, GNU parallel for a cohort.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "tests/support/cli_test.hpp"
+
+namespace icocal {
+namespace {
+
+using test_support::CliTest;
+using test_support::slurp;
+using Json = nlohmann::json;
+
+class AutocalCli : public CliTest {
+ protected:
+  /// A simulated recording (small: 1 day at 12.5 Hz unless told otherwise).
+  void simulate(const std::string& name, const std::string& extra = "--days 1 --rate 12.5") {
+    const auto r = icocal("simulate --out " + path(name) + " " + extra);
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+};
+
+TEST_F(AutocalCli, RecoversTheTruthOfASimulatedCwaAndWritesAFileApplyAndInfoRead) {
+  simulate("wrist.cwa", "--days 2 --rate 25 --seed 4 --truth " + path("truth.json"));
+  const auto r =
+      icocal("autocal --input " + path("wrist.cwa") + " --json --out " + path("c.icocal.json"));
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const Json j = Json::parse(r.out);
+  for (const char* key :
+       {"S", "O", "temperature_coefficients", "reference_temperature_c", "stderr", "windows",
+        "windows_excluded", "hours_used", "sphere_covered", "axis_range_g", "error_before_mg",
+        "error_after_mg", "d_efficiency", "g_efficiency", "suggested_targets", "model", "held",
+        "verdict", "seconds"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["format"], "cwa");
+  EXPECT_TRUE(j["verdict"]["good_enough"].get<bool>()) << r.out;
+  EXPECT_EQ(j["verdict"]["qc_message"], "recalibration done, no problems detected");
+  EXPECT_TRUE(j["sphere_covered"].get<bool>());
+  EXPECT_NEAR(j["hours_used"].get<double>(), 48.0, 0.1);
+  EXPECT_LT(j["error_after_mg"].get<double>(), 3.0);
+  EXPECT_EQ(j["stderr"].size(), 12u);
+  const Json truth = Json::parse(slurp(path("truth.json")));
+  // O at the fit's T0: O_true + K (T0 − 26 °C).
+  const double t0 = j["reference_temperature_c"].get<double>();
+  for (int k = 0; k < 3; ++k) {
+    const double se_s = j["stderr"][std::size_t(k == 0 ? 0 : k == 1 ? 3 : 5)].get<double>();
+    EXPECT_NEAR(j["S"][k][k].get<double>(), truth["S"][k][k].get<double>(), 4 * se_s) << k;
+    const double k_true = truth["temperature_coefficients"][k].get<double>();
+    const double o_true = truth["O"][k].get<double>() + k_true * (t0 - 26.0);
+    EXPECT_NEAR(j["O"][k].get<double>(), o_true, 4 * j["stderr"][std::size_t(6 + k)].get<double>());
+    EXPECT_NEAR(j["temperature_coefficients"][k].get<double>(), k_true,
+                4 * j["stderr"][std::size_t(9 + k)].get<double>());
+  }
+  // The file: its temperature term and source, read back by info and used by apply.
+  const Json file = Json::parse(slurp(path("c.icocal.json")));
+  EXPECT_TRUE(file.contains("temperature"));
+  EXPECT_EQ(file["sources"][0]["kind"], "free-living");
+  EXPECT_FALSE(file.contains("failed"));
+  const auto info = icocal("info " + path("c.icocal.json"));
+  EXPECT_EQ(info.status, 0) << info.err;
+}
+
+TEST_F(AutocalCli, DegenerateInputsGiveAVerdictAnExitStatusAndNoFile) {
+  // No still epoch: a CSV of motion.
+  {
+    std::ofstream f(path("moving.csv"));
+    f << "t,x,y,z\n";
+    for (int i = 0; i < 6000; ++i)
+      f << i * 0.01 << ',' << std::sin(i * 0.3) << ',' << std::cos(i * 0.2) << ",0.5\n";
+  }
+  auto r = icocal("autocal --input " + path("moving.csv") + " --out " + path("a.json"));
+  EXPECT_EQ(r.status, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("no non-movement data"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(path("a.json")));
+  // One row.
+  {
+    std::ofstream f(path("one.csv"));
+    f << "t,x,y,z\n0,0,0,1\n";
+  }
+  r = icocal("autocal --input " + path("one.csv") + " --json --out " + path("b.json"));
+  EXPECT_EQ(r.status, 3) << r.out << r.err;
+  EXPECT_FALSE(Json::parse(r.out)["verdict"]["good_enough"].get<bool>());
+  EXPECT_FALSE(std::filesystem::exists(path("b.json")));
+  // Non-wear only: a device on a table repeating one reading for a day.
+  simulate("table.cwa", "--days 1 --rate 12.5 --only table");
+  r = icocal("autocal --input " + path("table.cwa") + " --json --out " + path("c.json"));
+  EXPECT_EQ(r.status, 3) << r.out << r.err;
+  Json j = Json::parse(r.out);
+  EXPECT_EQ(j["verdict"]["qc_message"],
+            "recalibration not done because no non-movement data available");
+  EXPECT_GT(j["windows_excluded"]["idle"].get<int>(), 8000);
+  EXPECT_FALSE(std::filesystem::exists(path("c.json")));
+  // One side of the sphere.
+  simulate("up.cwa", "--days 1 --rate 12.5 --only still-up");
+  r = icocal("autocal --input " + path("up.cwa") + " --json --out " + path("d.json"));
+  EXPECT_EQ(r.status, 3) << r.out << r.err;
+  j = Json::parse(r.out);
+  EXPECT_EQ(j["verdict"]["qc_message"],
+            "recalibration not done because not enough points on all sides of the sphere");
+  EXPECT_FALSE(j["suggested_targets"].empty());
+  EXPECT_FALSE(std::filesystem::exists(path("d.json")));
+  // --force writes it, marked failed with the reasons, when there is a fit at all.
+  r = icocal("autocal --input " + path("up.cwa") + " --force --out " + path("d.json"));
+  EXPECT_EQ(r.status, 3) << r.out << r.err;
+  if (std::filesystem::exists(path("d.json"))) {
+    const Json file = Json::parse(slurp(path("d.json")));
+    EXPECT_TRUE(file["failed"].get<bool>());
+    EXPECT_FALSE(file["failed_reasons"].empty());
+  }
+  // Bad options: exit 2.
+  EXPECT_EQ(icocal("autocal --input " + path("up.cwa") + " --temperature maybe").status, 2);
+  EXPECT_EQ(icocal("autocal " + path("up.cwa") + " " + path("table.cwa")).status, 2);
+}
+
+TEST_F(AutocalCli, ACohortWithJobsAndASummaryResumes) {
+  simulate("p1.cwa", "--days 1 --rate 12.5 --seed 1");
+  simulate("p2.cwa", "--days 1 --rate 12.5 --seed 2");
+  simulate("p3.cwa", "--days 1 --rate 12.5 --only table");
+  const std::string inputs = path("p1.cwa") + " " + path("p2.cwa") + " " + path("p3.cwa");
+  auto r = icocal("autocal " + inputs + " --jobs 2 --out-dir " + path("out") + " --summary " +
+                  path("summary.csv"));
+  EXPECT_EQ(r.status, 3) << r.out << r.err;  // p3 fails
+  EXPECT_TRUE(std::filesystem::exists(path("out/p1.icocal.json")));
+  EXPECT_TRUE(std::filesystem::exists(path("out/p2.icocal.json")));
+  EXPECT_FALSE(std::filesystem::exists(path("out/p3.icocal.json")));
+  EXPECT_TRUE(std::filesystem::exists(path("out/p3.autocal.json")));
+  const std::string summary = slurp(path("summary.csv"));
+  EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 4) << summary;
+  EXPECT_EQ(summary.rfind("file,format,device,serial,start,hours,windows,error_before_mg", 0), 0u);
+  EXPECT_NE(summary.find("no non-movement data"), std::string::npos);
+  // Again: everything is skipped; after touching one input only it is redone.
+  r = icocal("autocal " + inputs + " --out-dir " + path("out"));
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 3);
+  std::size_t skipped = 0;
+  for (auto at = r.out.find("skipped"); at != std::string::npos; at = r.out.find("skipped", at + 1))
+    ++skipped;
+  EXPECT_EQ(skipped, 3u) << r.out;
+  EXPECT_NE(r.out.find("p1.cwa: skipped"), std::string::npos) << r.out;
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::filesystem::last_write_time(path("p2.cwa"), std::filesystem::file_time_type::clock::now());
+  r = icocal("autocal " + inputs + " --out-dir " + path("out"));
+  EXPECT_NE(r.out.find("p1.cwa: skipped"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("p2.cwa: skipped"), std::string::npos) << r.out;
+}
+
+TEST_F(AutocalCli, GnuParallelRunsOneProcessPerFileAndTheSummaryFollows) {
+  simulate("q1.cwa", "--days 1 --rate 12.5 --seed 5");
+  simulate("q2.cwa", "--days 1 --rate 12.5 --seed 6");
+  const std::string inputs = path("q1.cwa") + " " + path("q2.cwa");
+  auto r = sh("parallel -j 2 " + std::string(ICOCAL_CLI) + " autocal {} --out-dir " + path("res") +
+              " ::: " + inputs);
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  r = icocal("autocal " + inputs + " --out-dir " + path("res") + " --summary " + path("s.csv"));
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("q1.cwa: skipped"), std::string::npos) << r.out;
+  const std::string summary = slurp(path("s.csv"));
+  EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 3) << summary;
+  EXPECT_NE(summary.find("good enough"), std::string::npos);
+}
+
+TEST_F(AutocalCli, FitLearnsTemperatureFromGgirsWindows) {
+  const std::string table = std::string(ICOCAL_TEST_DATA_DIR) + "/ggir_spheredata.csv";
+  auto r = icocal("fit --input " + table +
+                  " --temperature --columns meanx,meany,meanz,temperature --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_LE(j["error_after_mg"].get<double>(), 1.85);
+  EXPECT_EQ(j["temperature_coefficients"].size(), 3u);
+  r = icocal("fit --input " + table + " --columns meanx,meany,nope");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("no column 'nope'"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace icocal
