@@ -149,8 +149,21 @@ class AppUnderTest {
   bool waitForPrefix(const std::string& prefix, std::chrono::milliseconds timeout) {
     return waitFor([&](const std::string& l) { return l.rfind(prefix, 0) == 0; }, timeout);
   }
+  /// From now on, waitForPoses looks only at the pose counts printed after this call: a count
+  /// that came and went while a key was held (Undo, then auto-capture taking the same hold again
+  /// a frame later) still counts.
+  void markPoses() { pose_mark_ = pose_history_.size(); }
+  /// Waits for a "poses n" line printed since the mark or since the count last waited for.
   bool waitForPoses(std::size_t n, std::chrono::milliseconds timeout) {
-    return waitFor([&](const std::string&) { return poses_ == n; }, timeout) || poses_ == n;
+    const auto seen = [&] {
+      for (std::size_t i = pose_mark_; i < pose_history_.size(); ++i)
+        if (pose_history_[i] == n) {
+          pose_mark_ = i + 1;
+          return true;
+        }
+      return false;
+    };
+    return seen() || waitFor([&](const std::string&) { return seen(); }, timeout);
   }
   /// Lets the app run for a while, reading what it prints.
   void pump(std::chrono::milliseconds t) {
@@ -179,6 +192,7 @@ class AppUnderTest {
       in >> arcball[0] >> arcball[1] >> arcball[2];
     } else if (kind == "poses") {
       in >> poses_;
+      pose_history_.push_back(poses_);
       captured.assign(12, false);
       for (int t = 0; in >> t;)
         if (t >= 1 && t <= 12) captured[static_cast<std::size_t>(t - 1)] = true;
@@ -192,6 +206,8 @@ class AppUnderTest {
   pid_t pid_ = -1;
   int fd_ = -1;
   std::string pending_;
+  std::vector<std::size_t> pose_history_;  ///< every "poses n" count, in order
+  std::size_t pose_mark_ = 0;              ///< where waitForPoses starts looking
 };
 
 class E2E : public ::testing::Test {
@@ -323,12 +339,14 @@ TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
   shot(app, "3-twelve-poses");
 
   // Undo: the pose is removed, and the hold (still going on) is taken again by auto-capture.
+  app.markPoses();
   key(app, "BackSpace");
   ASSERT_TRUE(app.waitForPoses(11, 10s)) << app.log;
   ASSERT_TRUE(app.waitForPoses(12, 20s)) << "not captured again after Undo\n" << app.log;
   // Manual: auto-capture off, undo, Space captures the same hold again.
   key(app, "a");
   ASSERT_TRUE(app.waitForPrefix("notice Auto-capture off", 10s)) << app.log;
+  app.markPoses();
   key(app, "BackSpace");
   ASSERT_TRUE(app.waitForPoses(11, 10s)) << app.log;
   app.pump(500ms);
