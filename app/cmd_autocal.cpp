@@ -139,6 +139,8 @@ Result<std::string> writeCalibration(const AutocalReport& r, const std::string& 
   if (!r.verdict.good_enough && !force)
     return std::string(
         "no calibration written (the verdict failed; --force writes it marked failed)");
+  if (!r.fit)  // --force cannot write what was never fitted: a verdict, not an I/O error
+    return std::string("no calibration written: there is no fit to write (" + r.fit_error + ")");
   auto file = autocalCalibrationFile(r);
   if (!file) return file.error();
   if (auto st = writeCalibrationFile(path, *file); !st) return st.error();
