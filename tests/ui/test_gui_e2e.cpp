@@ -229,10 +229,11 @@ class E2E : public ::testing::Test {
     return std::system(command.c_str());
   }
   /// A key held long enough for a frame to see it down (a press and release between two
-  /// frames is lost by ImGui 1.86's key state).
-  void key(AppUnderTest& app, const std::string& name) {
+  /// frames is lost by ImGui 1.86's key state). The app's output is left unread meanwhile, so
+  /// that the wait after the key sees what the key caused.
+  void key(AppUnderTest&, const std::string& name) {
     ASSERT_EQ(xdo("keydown " + name), 0);
-    app.pump(300ms);
+    std::this_thread::sleep_for(300ms);
     ASSERT_EQ(xdo("keyup " + name), 0);
   }
   void click(AppUnderTest& app, const std::string& name) {
