@@ -69,8 +69,8 @@ const std::string& cwaFile() {
     const double ti = double(i) / rate;
     const double a = ti * 1e-3, b = ti * 7e-4;
     s.t = t0 + ti;
-    s.axes = {std::cos(a) * std::cos(b) + 0.05 * noise(), std::sin(a) * std::cos(b) + 0.05 * noise(),
-              std::sin(b) + 0.05 * noise()};
+    s.axes = {std::cos(a) * std::cos(b) + 0.05 * noise(),
+              std::sin(a) * std::cos(b) + 0.05 * noise(), std::sin(b) + 0.05 * noise()};
     s.temperature = float(28.0 + 3.0 * std::sin(ti * 7.27e-5));
     if (!(*w)->add(s).ok()) std::abort();
   }

@@ -77,7 +77,8 @@ TEST(Recorder, WritesAHeaderThatReadsBack) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_NE(text.str().find("# units: counts"), std::string::npos);
-  EXPECT_NE(text.str().find("t,x,y,z,temp,flags\n0.005000,12,-256,3,24.500,0\n0.010000,12,-256,3,nan,3\n"),
+  EXPECT_NE(text.str().find(
+                "t,x,y,z,temp,flags\n0.005000,12,-256,3,24.500,0\n0.010000,12,-256,3,nan,3\n"),
             std::string::npos)
       << text.str();
   std::ifstream again(path);

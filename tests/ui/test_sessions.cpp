@@ -183,8 +183,7 @@ TEST(PlainErrors, LibraryMessagesInPlainWords) {
   EXPECT_NE(plainError("cannot open calibration file /a/b: No such file or directory")
                 .find("no file at that path"),
             std::string::npos);
-  EXPECT_NE(plainError("x: field 'S' is not positive definite").find("damaged"),
-            std::string::npos);
+  EXPECT_NE(plainError("x: field 'S' is not positive definite").find("damaged"), std::string::npos);
   EXPECT_EQ(plainError("Something new"), "Something new");
 }
 
