@@ -36,16 +36,11 @@ icocal_add_fuzzer(fuzz_recording fuzz_recording.cpp SEEDS ${seeds}/recording LIB
 target_sources(fuzz_recording PRIVATE ${PROJECT_SOURCE_DIR}/core/files/recording.cpp)
 # The session journal, replayed into a session as the app reopens it after a crash.
 icocal_add_fuzzer(fuzz_journal fuzz_journal.cpp SEEDS ${seeds}/journal LIBS icocal_core)
-# The .gt3x and GENEActiv readers, built from their own sources (and the interface's), seeded
-# with the sample files in tests/data.
-icocal_add_fuzzer(fuzz_gt3x fuzz_gt3x.cpp SEEDS ${PROJECT_SOURCE_DIR}/tests/data
-                  LIBS PkgConfig::LIBZIP FastFloat::fast_float Eigen3::Eigen)
+# The .gt3x and GENEActiv readers (their sources compiled in, the rest of core from the
+# library, since openFormatReader needs every reader), seeded with the sample files in tests/data.
+icocal_add_fuzzer(fuzz_gt3x fuzz_gt3x.cpp SEEDS ${PROJECT_SOURCE_DIR}/tests/data LIBS icocal_core)
 icocal_add_fuzzer(fuzz_geneactiv fuzz_geneactiv.cpp SEEDS ${PROJECT_SOURCE_DIR}/tests/data
-                  LIBS FastFloat::fast_float Eigen3::Eigen)
-foreach(t fuzz_gt3x fuzz_geneactiv)
-  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_sources(${t} PRIVATE ${PROJECT_SOURCE_DIR}/core/files/format_reader.cpp)
-endforeach()
+                  LIBS icocal_core)
 target_sources(fuzz_gt3x PRIVATE ${PROJECT_SOURCE_DIR}/core/files/gt3x_reader.cpp)
 target_sources(fuzz_geneactiv PRIVATE ${PROJECT_SOURCE_DIR}/core/files/geneactiv_reader.cpp)
 # The .cwa reader, seeded with the head of each shared .cwa sample file.
