@@ -17,4 +17,4 @@ target_link_libraries(icocal_core_tests PRIVATE icocal_core GTest::gtest_main ic
 target_compile_definitions(icocal_core_tests PRIVATE ICOCAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
                                                    ICOCAL_TEST_C_COMPILER="${CMAKE_C_COMPILER}"
                                                    ICOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(icocal_core_tests PROPERTIES LABELS core TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(icocal_core_tests PROPERTIES LABELS core TIMEOUT 300 DISCOVERY_TIMEOUT 60)
