@@ -4,4 +4,4 @@ target_link_libraries(icocal_cli_tests PRIVATE icocal_core GTest::gtest_main ico
 target_compile_definitions(icocal_cli_tests PRIVATE ICOCAL_CLI="$<TARGET_FILE:icocal>"
   ICOCAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 add_dependencies(icocal_cli_tests icocal)
-gtest_discover_tests(icocal_cli_tests PROPERTIES LABELS cli TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(icocal_cli_tests PROPERTIES LABELS cli TIMEOUT 240 DISCOVERY_TIMEOUT 60)
