@@ -179,24 +179,14 @@ std::optional<TemperatureMode> parseTemperatureMode(std::string_view name) {
 double temperatureResidual(const TemperatureCalibration& c, const Vec3& v, double t, double g,
                            Params12* jacobian) {
   const double dt = c.uses_temperature ? t - c.reference_c : 0.0;
-  const Vec3 w = v + c.base.O + c.K * dt;
-  const Vec3 a = c.base.S * w;
-  const double norm = a.norm();
+  // The 9-parameter residual of v + K dT; ∂r/∂K_i = ∂r/∂O_i · dT.
+  Params nine;
+  const double r = geometricResidual(c.base, v + c.K * dt, jacobian ? &nine : nullptr);
   if (jacobian) {
-    // As geometricResidual with w = v + O + K dT; ∂r/∂K_i = (Sᵀu)_i dT.
-    const Vec3 u = a / norm;
-    Params12& j = *jacobian;
-    j(0) = u(0) * w(0);
-    j(1) = u(0) * w(1) + u(1) * w(0);
-    j(2) = u(0) * w(2) + u(2) * w(0);
-    j(3) = u(1) * w(1);
-    j(4) = u(1) * w(2) + u(2) * w(1);
-    j(5) = u(2) * w(2);
-    const Vec3 su = c.base.S.transpose() * u;
-    j.segment<3>(6) = su;
-    j.tail<3>() = su * dt;
+    jacobian->head<9>() = nine;
+    jacobian->tail<3>() = nine.segment<3>(6) * dt;
   }
-  return norm - g;
+  return r - (g - 1.0);
 }
 
 Result<AutocalFit> fitAutocalibration(std::span<const StillEpoch> all,
