@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <climits>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -21,6 +22,7 @@ struct ApplyArgs {
   std::string calibration;
   std::string input;
   std::string output;
+  CalibrationUse use;
   bool quiet = false;
 };
 
@@ -82,7 +84,7 @@ int runApply(const ApplyArgs& args) {
       bar.update(in, total, out);
     };
   const auto start = std::chrono::steady_clock::now();
-  auto summary = applyCalibrationToRecording(*cal, *input, args.output, progress);
+  auto summary = applyCalibrationToRecording(*cal, *input, args.output, progress, args.use);
   bar.finish();
   if (!summary) {
     std::fprintf(stderr, "icocal apply: %s\n", summary.error().message.c_str());
@@ -98,6 +100,18 @@ int runApply(const ApplyArgs& args) {
                  s.samples, args.input.c_str(), args.calibration.c_str(), cal->sensor.name.c_str(),
                  cal->created.c_str(), args.output.c_str(), double(s.bytes_in) / 1e6,
                  double(s.bytes_out) / 1e6, seconds);
+  // What was done with the temperature term is said even with --quiet: it changes every value.
+  if (const std::string t = describeTemperatureTerm(*cal, s, args.use); !t.empty())
+    std::fprintf(stderr, "icocal apply: %s\n", t.c_str());
+  else if (!std::isnan(args.use.temperature_c))
+    std::fprintf(stderr,
+                 "icocal apply: note: --temperature ignored: the calibration has no temperature "
+                 "term\n");
+  if (cal->failed)
+    std::fprintf(stderr,
+                 "icocal apply: warning: %s is marked failed; it was applied only because of "
+                 "--allow-failed\n",
+                 args.calibration.c_str());
   if (s.saturated)
     std::fprintf(stderr,
                  "icocal apply: warning: %zu samples reach the sensor's range of %g g (first on "
@@ -136,7 +150,8 @@ void addApplyCommand(CLI::App& cli, Run& run) {
   auto* cmd = cli.add_subcommand(
       "apply",
       "Calibrate every sample of a recording (CSV, .cwa, .gt3x, GENEActiv .bin): A = S (V + O), "
-      "written as CSV t,x,y,z in g. Exit status 3 when malformed rows or damaged blocks were "
+      "or S (V + O + K (T - T0)) with a temperature term, written as CSV t,x,y,z in g. A file "
+      "marked failed is refused. Exit status 3 when malformed rows or damaged blocks were "
       "skipped.");
   cmd->add_option("--cal,-c", args->calibration, "Calibration file (*.icocal.json)")->required();
   cmd->add_option("--input,-i", args->input,
@@ -146,6 +161,12 @@ void addApplyCommand(CLI::App& cli, Run& run) {
       ->required();
   cmd->add_option("--output,-o", args->output, "Calibrated CSV to write; '-' for standard output")
       ->required();
+  cmd->add_option("--temperature", args->use.temperature_c,
+                  "Temperature (°C) for the calibration's temperature term where the recording "
+                  "gives none (without it such a recording is refused)")
+      ->check(CLI::Range(-60.0, 120.0));
+  cmd->add_flag("--allow-failed", args->use.allow_failed,
+                "Apply a calibration file marked failed (autocal --force) anyway");
   cmd->add_flag("--quiet,-q", args->quiet, "No summary or progress bar (warnings still shown)");
   cmd->callback([&run, args] { run = [args] { return runApply(*args); }; });
 }

@@ -24,6 +24,7 @@ struct ConvertArgs {
   std::string output;
   std::string calibration;
   double scale = NAN;
+  CalibrationUse use;
   bool quiet = false;
 };
 
@@ -71,11 +72,12 @@ int runConvert(const ConvertArgs& args) {
                  args.input.c_str());
   if (cal) {
     // The calibration's own units and S, O: the path `apply` takes.
-    if (auto fits = calibrationFitsInput(*cal, *input); !fits) {
+    if (auto fits = calibrationFitsInput(*cal, *input, args.use); !fits) {
       std::fprintf(stderr, "icocal convert: %s\n", fits.error().message.c_str());
       return 1;
     }
     options.calibration = &*cal;
+    options.use = args.use;
   }
   Result<ApplySummary> summary = writeRecordingCsv(*input, args.output, options);
   if (!summary) {
@@ -88,6 +90,15 @@ int runConvert(const ConvertArgs& args) {
     std::fprintf(stderr, "icocal convert: %zu samples of %s (%s) -> %s%s\n", s.samples,
                  args.input.c_str(), input->describe().c_str(), args.output.c_str(),
                  cal ? (", calibrated with " + args.calibration).c_str() : "");
+  if (cal) {
+    if (const std::string t = describeTemperatureTerm(*cal, s, args.use); !t.empty())
+      std::fprintf(stderr, "icocal convert: %s\n", t.c_str());
+    if (cal->failed)
+      std::fprintf(stderr,
+                   "icocal convert: warning: %s is marked failed; it was used only because of "
+                   "--allow-failed\n",
+                   args.calibration.c_str());
+  }
   for (const MalformedRow& row : s.malformed_rows)
     std::fprintf(stderr, "icocal convert: %s:%zu skipped: %s\n", args.input.c_str(), row.line,
                  row.reason.c_str());
@@ -120,6 +131,12 @@ void addConvertCommand(CLI::App& cli, Run& run) {
   cmd->add_option("--output,-o", args->output, "CSV to write; '-' for standard output")->required();
   cmd->add_option("--cal,-c", args->calibration,
                   "Calibrate with this file (*.icocal.json), as `icocal apply` does");
+  cmd->add_option("--temperature", args->use.temperature_c,
+                  "With --cal: temperature (°C) for its temperature term where the recording "
+                  "gives none")
+      ->check(CLI::Range(-60.0, 120.0));
+  cmd->add_flag("--allow-failed", args->use.allow_failed,
+                "With --cal: use a calibration file marked failed anyway");
   cmd->add_option("--scale", args->scale,
                   "Input units per g of a CSV file in counts without an icocal header");
   cmd->add_flag("--quiet,-q", args->quiet, "No summary (warnings still shown)");

@@ -92,8 +92,17 @@ std::string calibrationCHeader(const CalibrationFile& f, std::string_view prefix
   h += " * Error of |a| - 1 g: " + format("%.2f", fit.error_before_mg) + " mg before, " +
        format("%.2f", fit.error_after_mg) + " mg after (mean absolute)\n";
   h += " *\n";
-  h += " * Model (Ye & Su 2015, eq. 8): a = S (v + O), v = (raw - ZERO) / SENSITIVITY_PER_G,\n";
+  const bool with_k = f.temperature.has_value();
+  if (with_k) {
+    h += " * Model (Ye & Su 2015, eq. 8, with a temperature term): a = S (v + O + K (t - T0)),\n";
+    h += " * v = (raw - ZERO) / SENSITIVITY_PER_G, t the sensor's temperature in degC,\n";
+  } else {
+    h += " * Model (Ye & Su 2015, eq. 8): a = S (v + O), v = (raw - ZERO) / SENSITIVITY_PER_G,\n";
+  }
   h += " * raw in " + commentSafe(id.units) + ", v and a in g, S symmetric and dimensionless.\n";
+  if (with_k)
+    h += " * " + fn +
+         "() takes the temperature: this calibration is wrong without it (K in g/degC).\n";
   h += " */\n";
   const std::string guard = P + "_CALIBRATION_H";
   h += "#ifndef " + guard + "\n#define " + guard + "\n\n";
@@ -108,13 +117,26 @@ std::string calibrationCHeader(const CalibrationFile& f, std::string_view prefix
   }
   h += "static const float " + P + "_O[3] = {" + floatLiteral(fit.calibration.O(0)) + ", " +
        floatLiteral(fit.calibration.O(1)) + ", " + floatLiteral(fit.calibration.O(2)) +
-       "}; /* g */\n\n";
-  h += "/* a_g = S ((raw - ZERO) / SENSITIVITY_PER_G + O) */\n";
-  h += "static inline void " + fn + "(const float raw[3], float a_g[3]) {\n";
+       "}; /* g */\n";
+  if (with_k) {
+    const Vec3& k = f.temperature->coefficients_g_per_c;
+    h += "static const float " + P + "_K[3] = {" + floatLiteral(k(0)) + ", " + floatLiteral(k(1)) +
+         ", " + floatLiteral(k(2)) + "}; /* g/degC */\n";
+    h += "#define " + P + "_T0_C " + floatLiteral(f.temperature->reference_c) + "\n";
+  }
+  h += "\n";
+  if (with_k) {
+    h += "/* a_g = S ((raw - ZERO) / SENSITIVITY_PER_G + O + K (temperature_c - T0)) */\n";
+    h += "static inline void " + fn + "(const float raw[3], float temperature_c, float a_g[3]) {\n";
+  } else {
+    h += "/* a_g = S ((raw - ZERO) / SENSITIVITY_PER_G + O) */\n";
+    h += "static inline void " + fn + "(const float raw[3], float a_g[3]) {\n";
+  }
   h += "  float v[3];\n";
   h += "  int i;\n";
   h += "  for (i = 0; i < 3; ++i) v[i] = (raw[i] - " + P + "_ZERO[i]) / " + P +
-       "_SENSITIVITY_PER_G + " + P + "_O[i];\n";
+       "_SENSITIVITY_PER_G + " + P + "_O[i]" +
+       (with_k ? " + " + P + "_K[i] * (temperature_c - " + P + "_T0_C)" : std::string()) + ";\n";
   h += "  for (i = 0; i < 3; ++i) a_g[i] = " + P + "_S[i][0] * v[0] + " + P + "_S[i][1] * v[1] + " +
        P + "_S[i][2] * v[2];\n";
   h += "}\n\n";
@@ -128,7 +150,8 @@ std::string observationsCsv(const CalibrationFile& f) {
          oneLine(f.sensor.serial) + "), calibrated " + oneLine(f.created) + "\n";
   out +=
       "# x,y,z: mean uncalibrated acceleration V (g); cov_*: covariance of the mean (g^2); "
-      "t in s; temperature in degC (empty: unknown); residual_mg: |S(V+O)| - 1 g in mg\n";
+      "t in s; temperature in degC (empty: unknown); residual_mg: " +
+      std::string(f.temperature ? "|S(V+O+K(T-T0))| - 1 g" : "|S(V+O)| - 1 g") + " in mg\n";
   out +=
       "target,x,y,z,cov_xx,cov_xy,cov_xz,cov_yy,cov_yz,cov_zz,samples,t_start,t_end,"
       "temperature,residual_mg\n";
@@ -151,7 +174,7 @@ std::string observationsCsv(const CalibrationFile& f) {
       put(o.temperature, ',');
     else
       out += ',';
-    put((f.fit.calibration.apply(o.mean).norm() - 1.0) * 1000.0, '\n');
+    put((f.calibratedFromG(o.mean, o.temperature).norm() - 1.0) * 1000.0, '\n');
   }
   return out;
 }
@@ -411,6 +434,12 @@ Result<ApplySummary> writeRecordingCsv(RecordingReader& input, const std::string
   const InputUnits& units = options.calibration ? options.calibration->sensor.input : options.units;
   const Calibration* calibration =
       options.calibration ? &options.calibration->fit.calibration : nullptr;
+  // The temperature term A = S (V + O + K (T − T0)), when the file has one.
+  const TemperatureTerm* term = options.calibration && options.calibration->temperature
+                                    ? &*options.calibration->temperature
+                                    : nullptr;
+  const double given_temperature = options.use.temperature_c;
+  std::string refusal;  // set when a sample cannot be calibrated; stops the run
   const double range = units.range_g;
   const double inverse_sensitivity = 1.0 / units.sensitivity;
   const bool micro = options.time_microseconds;
@@ -422,7 +451,27 @@ Result<ApplySummary> writeRecordingCsv(RecordingReader& input, const std::string
     for (std::size_t k = 0; k < b.samples.size(); ++k) {
       const Sample& s = b.samples[k];
       const Vec3 v = (Vec3(s.axes[0], s.axes[1], s.axes[2]) - units.zero) * inverse_sensitivity;
-      const Vec3 a = calibration ? calibration->apply(v) : v;
+      Vec3 a;
+      if (term) {
+        double t = s.temperature;
+        if (s.hasTemperature()) {
+          ++summary.temperature_own;
+        } else if (!std::isnan(given_temperature)) {
+          t = given_temperature;
+          ++summary.temperature_given;
+        } else {
+          const std::size_t line = b.lines.empty() ? summary.samples + 1 : b.lines[k];
+          refusal = (b.lines.empty() ? "sample " : "line ") + std::to_string(line) + " of " +
+                    input.path() +
+                    " has no temperature, and the calibration's temperature term needs one: "
+                    "give --temperature C to use for samples without one";
+          return false;
+        }
+        a = calibration->S *
+            (v + calibration->O + term->coefficients_g_per_c * (t - term->reference_c));
+      } else {
+        a = calibration ? calibration->apply(v) : v;
+      }
       if (s.saturated() || v.cwiseAbs().maxCoeff() >= range) {
         if (summary.saturated++ == 0)
           summary.first_saturated_line = b.lines.empty() ? summary.samples + 1 : b.lines[k];
@@ -481,6 +530,7 @@ Result<ApplySummary> writeRecordingCsv(RecordingReader& input, const std::string
     while (!write_failed && readInto(input, b)) write_failed = !writeBlock(b);
   }
   summary.write_cpu_s = threadCpuSeconds() - cpu_start;
+  if (!refusal.empty()) return fail(refusal);
   if (write_failed || !out.flush())
     return fail("cannot write " + (to_stdout ? std::string("standard output") : tmp) + ": " +
                 std::strerror(errno));
@@ -509,22 +559,65 @@ Result<ApplySummary> writeRecordingCsv(RecordingReader& input, const std::string
   return summary;
 }
 
-Status calibrationFitsInput(const CalibrationFile& cal, const RecordingReader& input) {
+namespace {
+
+std::string temperatureTermText(const TemperatureTerm& t) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "K = (%.3f, %.3f, %.3f) mg/°C about T0 = %.2f °C",
+                1000 * t.coefficients_g_per_c(0), 1000 * t.coefficients_g_per_c(1),
+                1000 * t.coefficients_g_per_c(2), t.reference_c);
+  return buf;
+}
+
+}  // namespace
+
+Status calibrationFitsInput(const CalibrationFile& cal, const RecordingReader& input,
+                            const CalibrationUse& use) {
+  if (cal.failed && !use.allow_failed) {
+    std::string why;
+    for (const std::string& r : cal.failed_reasons) why += (why.empty() ? "" : "; ") + r;
+    return Error{"the calibration is marked failed (" + (why.empty() ? "no reason given" : why) +
+                 "): it was written only because it was forced, and its numbers are not to be "
+                 "trusted; calibrate again (a longer recording, or desk poses), or give "
+                 "--allow-failed to use it anyway"};
+  }
   if (input.info().axes_in_g && cal.sensor.input.sensitivity != 1.0)
     return Error{input.path() + " gives its axes in g, but the calibration " +
                  "expects raw units (" + format("%g", cal.sensor.input.sensitivity) +
                  " per g): calibrate from a recording in g (e.g. this file) and apply that"};
+  if (cal.temperature && !input.info().has_temperature && std::isnan(use.temperature_c))
+    return Error{"the calibration has a temperature term (" +
+                 temperatureTermText(*cal.temperature) + "), but " + input.path() +
+                 " has no temperature: give --temperature C, the temperature (°C) the recording "
+                 "was made at, or apply a calibration without a temperature term"};
   return Ok{};
 }
 
 Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& cal, RecordingReader& input,
                                                  const std::string& output_path,
-                                                 const ApplyProgress& progress) {
-  if (auto fits = calibrationFitsInput(cal, input); !fits) return fits.error();
+                                                 const ApplyProgress& progress,
+                                                 const CalibrationUse& use) {
+  if (auto fits = calibrationFitsInput(cal, input, use); !fits) return fits.error();
   RecordingCsvOptions options;
   options.calibration = &cal;
   options.progress = progress;
+  options.use = use;
   return writeRecordingCsv(input, output_path, options);
+}
+
+std::string describeTemperatureTerm(const CalibrationFile& cal, const ApplySummary& s,
+                                    const CalibrationUse& use) {
+  if (!cal.temperature) return "";
+  std::string text = "temperature term " + temperatureTermText(*cal.temperature) + " applied: ";
+  const auto samples = [](std::size_t n) {
+    return std::to_string(n) + (n == 1 ? " sample" : " samples");
+  };
+  if (s.temperature_own) text += samples(s.temperature_own) + " at their own temperature";
+  if (s.temperature_given)
+    text += std::string(s.temperature_own ? ", " : "") + samples(s.temperature_given) +
+            " without one at " + format("%g", use.temperature_c) + " °C (--temperature)";
+  if (!s.temperature_own && !s.temperature_given) text += "no samples";
+  return text;
 }
 
 }  // namespace icocal

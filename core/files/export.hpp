@@ -2,6 +2,7 @@
 // as CSV (docs/calibration-file.md, "Exports").
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -19,6 +20,9 @@ namespace icocal {
 ///   PREFIX_SENSITIVITY_PER_G, PREFIX_ZERO[3], PREFIX_S[3][3], PREFIX_O[3] (float, g) and
 ///   `static inline void prefix_apply(const float raw[3], float a_g[3])` computing
 ///   a = S ((raw − zero) / sensitivity + O)   (model.hpp, Ye & Su eq. 8).
+/// With a temperature term, also PREFIX_K[3] (g/°C) and PREFIX_T0_C, and the function takes the
+/// temperature, `prefix_apply(const float raw[3], float temperature_c, float a_g[3])`, so firmware
+/// written for a calibration without K does not compile against one with it.
 /// Floats are written with 9 significant digits, so they are the nearest float to each double.
 /// `prefix` must be a C identifier of capitals, digits and '_' (assert).
 std::string calibrationCHeader(const CalibrationFile& file, std::string_view prefix = "ICOCAL");
@@ -44,6 +48,10 @@ struct ApplySummary {
   bool last_line_unterminated = false;       ///< the input's last line had no line end
   std::uint64_t bytes_in = 0;
   std::uint64_t bytes_out = 0;
+  /// With a calibration that has a temperature term K (T − T0): samples calibrated at their own
+  /// temperature, and at CalibrationUse::temperature_c (they had none). Both 0 without K.
+  std::size_t temperature_own = 0;
+  std::size_t temperature_given = 0;
   /// CPU seconds of the thread that read and parsed the input, and of the one that converted
   /// and wrote (the same thread without read_ahead: then read_cpu_s is 0). With two free
   /// cores, the wall time is about the larger of the two.
@@ -56,12 +64,24 @@ struct ApplySummary {
 using ApplyProgress =
     std::function<void(std::uint64_t bytes_in, std::uint64_t total_in, std::uint64_t bytes_out)>;
 
+/// How a calibration file is used on a recording (`apply`, `convert --cal`).
+struct CalibrationUse {
+  /// °C at which to evaluate the temperature term K (T − T0) for samples with no temperature of
+  /// their own (a recording without temperature, an empty cell). NaN: such a sample is refused,
+  /// because leaving the term out would be a silent wrong number.
+  double temperature_c = NAN;
+  /// Use a file marked failed (`autocal --force`) anyway; otherwise it is refused.
+  bool allow_failed = false;
+};
+
 /// What writeRecordingCsv writes.
 struct RecordingCsvOptions {
   /// Calibrate with this file: raw → g with its nominal sensitivity and zero, then
-  /// A = S (V + O). nullptr: the uncalibrated V in g, with `units`.
+  /// A = S (V + O + K (T − T0)) (K only when the file has a temperature term).
+  /// nullptr: the uncalibrated V in g, with `units`.
   const CalibrationFile* calibration = nullptr;
-  InputUnits units;  ///< raw → g when there is no calibration
+  CalibrationUse use;  ///< with a calibration
+  InputUnits units;    ///< raw → g when there is no calibration
   /// Always write the `temperature` column (empty when unknown); otherwise only when the input
   /// has one.
   bool always_temperature = false;
@@ -78,12 +98,16 @@ struct RecordingCsvOptions {
 /// are skipped and counted. The output goes to a temporary file renamed to output_path at the
 /// end (after fdatasync), so a failed run leaves no partial file ("-" writes to standard output
 /// directly). With read_ahead, parsing (one thread) overlaps conversion and writing (the other).
+/// With a temperature term, a sample without temperature and no use.temperature_c stops the
+/// run with an error naming its line (nothing is written).
 Result<ApplySummary> writeRecordingCsv(RecordingReader& input, const std::string& output_path,
                                        const RecordingCsvOptions& options);
 
-/// Refuses a calibration in raw units (sensitivity ≠ 1) for an input whose reader gives g (the
-/// wearables' files), saying what to do.
-Status calibrationFitsInput(const CalibrationFile& calibration, const RecordingReader& input);
+/// Refuses, saying what to do: a calibration in raw units (sensitivity ≠ 1) for an input whose
+/// reader gives g (the wearables' files); a file marked failed (unless use.allow_failed); a
+/// temperature term for an input without temperature (unless use.temperature_c is given).
+Status calibrationFitsInput(const CalibrationFile& calibration, const RecordingReader& input,
+                            const CalibrationUse& use = {});
 
 /// `icocal apply`: writeRecordingCsv with the calibration, t in the shortest form (the row
 /// index / rate when the input has no time column), temperature when the input has it.
@@ -91,6 +115,12 @@ Status calibrationFitsInput(const CalibrationFile& calibration, const RecordingR
 Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& calibration,
                                                  RecordingReader& input,
                                                  const std::string& output_path,
-                                                 const ApplyProgress& progress = {});
+                                                 const ApplyProgress& progress = {},
+                                                 const CalibrationUse& use = {});
+
+/// One sentence on what was done with the temperature term, for `apply`/`convert` to print:
+/// "" when the calibration has none.
+std::string describeTemperatureTerm(const CalibrationFile& calibration, const ApplySummary& s,
+                                    const CalibrationUse& use);
 
 }  // namespace icocal

@@ -8,8 +8,10 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "tests/support/cli_test.hpp"
 
@@ -165,6 +167,145 @@ TEST_F(AutocalCli, GnuParallelRunsOneProcessPerFileAndTheSummaryFollows) {
   const std::string summary = slurp(path("s.csv"));
   EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 3) << summary;
   EXPECT_NE(summary.find("good enough"), std::string::npos);
+}
+
+/// Rows 0, stride, 2·stride, … of a CSV t,x,y,z[,temperature] written by apply or convert
+/// (header skipped, empty cells NaN), and in *count the number of rows.
+std::vector<std::vector<double>> csvRows(const std::string& text, std::size_t stride = 1,
+                                         std::size_t* count = nullptr) {
+  std::vector<std::vector<double>> rows;
+  std::size_t n = 0;
+  std::size_t at = text.find('\n');
+  while (at != std::string::npos && at + 1 < text.size()) {
+    const std::size_t end = text.find('\n', at + 1);
+    if (n++ % stride == 0) {
+      std::vector<double> row;
+      std::istringstream cells(text.substr(at + 1, end - at - 1));
+      std::string cell;
+      while (std::getline(cells, cell, ',')) row.push_back(cell.empty() ? NAN : std::stod(cell));
+      rows.push_back(row);
+    }
+    at = end;
+  }
+  if (count) *count = n;
+  return rows;
+}
+
+TEST_F(AutocalCli, ApplyAndConvertUseTheTemperatureTermAndRefuseAFailedFile) {
+  simulate("d.cwa", "--days 1 --rate 12.5 --seed 7");
+  auto r = icocal("autocal --input " + path("d.cwa") + " --json --out " + path("c.icocal.json"));
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const Json fit = Json::parse(r.out);
+  const Json file = Json::parse(slurp(path("c.icocal.json")));
+  ASSERT_TRUE(file["temperature"].is_object());
+  r = icocal("apply --cal " + path("c.icocal.json") + " --input " + path("d.cwa") + " --output " +
+             path("a.csv"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("temperature term K = ("), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("1080000 samples at their own temperature"), std::string::npos) << r.err;
+  ASSERT_EQ(icocal("convert --input " + path("d.cwa") + " --output " + path("raw.csv")).status, 0);
+
+  // Every 997th row: A = S (V + O + K (T - T0)) from the file's numbers and the raw values.
+  std::size_t applied_rows = 0, raw_rows = 0;
+  const auto applied = csvRows(slurp(path("a.csv")), 997, &applied_rows);
+  const auto raw = csvRows(slurp(path("raw.csv")), 997, &raw_rows);
+  ASSERT_EQ(applied_rows, 1080000u);
+  ASSERT_EQ(raw_rows, applied_rows);
+  const auto first = csvRows(slurp(path("raw.csv")).substr(0, 100000));  // for the files below
+  ASSERT_GE(first.size(), 1000u);
+  const double t0 = file["temperature"]["reference_c"].get<double>();
+  double largest_term_g = 0;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    ASSERT_EQ(raw[i].size(), 5u);
+    ASSERT_EQ(applied[i].size(), 5u);
+    const double temperature = raw[i][4];
+    EXPECT_EQ(applied[i][4], temperature);
+    double u[3];
+    for (int k = 0; k < 3; ++k) {
+      const double term =
+          file["temperature"]["coefficients_g_per_c"][k].get<double>() * (temperature - t0);
+      u[k] = raw[i][1 + k] + file["O"][k].get<double>() + term;
+      largest_term_g = std::max(largest_term_g, std::abs(term));
+    }
+    for (int row = 0; row < 3; ++row) {
+      double a = 0;
+      for (int k = 0; k < 3; ++k) a += file["S"][row][k].get<double>() * u[k];
+      EXPECT_NEAR(applied[i][1 + row], a, 2e-9) << "row " << i << " axis " << row;
+    }
+  }
+  EXPECT_GT(largest_term_g, 1e-3);  // the term matters: leaving it out fails the check above
+
+  // autocal of the applied output finds what the fit said: the error left after calibration.
+  r = icocal("autocal --input " + path("a.csv") + " --json");
+  const Json again = Json::parse(r.out);
+  EXPECT_NEAR(again["error_before_mg"].get<double>(), fit["error_after_mg"].get<double>(), 0.01)
+      << r.out;
+
+  // A recording without temperature: refused, unless told the temperature.
+  {
+    std::ofstream f(path("notemp.csv"));
+    f.precision(17);
+    f << "t,x,y,z\n";
+    for (std::size_t i = 0; i < 1000; ++i)
+      f << first[i][0] << ',' << first[i][1] << ',' << first[i][2] << ',' << first[i][3] << '\n';
+  }
+  r = icocal("apply --cal " + path("c.icocal.json") + " --input " + path("notemp.csv") +
+             " --output " + path("b.csv"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("has a temperature term"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--temperature C"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("b.csv")));
+  r = icocal("convert --cal " + path("c.icocal.json") + " --input " + path("notemp.csv") +
+             " --output " + path("b.csv"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("b.csv")));
+  r = icocal("apply --cal " + path("c.icocal.json") + " --input " + path("notemp.csv") +
+             " --output " + path("b.csv") + " --temperature 25");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("1000 samples without one at 25 °C"), std::string::npos) << r.err;
+  EXPECT_EQ(csvRows(slurp(path("b.csv"))).size(), 1000u);
+
+  // One empty temperature cell: refused, naming its line, and nothing written.
+  {
+    std::ofstream f(path("gap.csv"));
+    f.precision(17);
+    f << "t,x,y,z,temperature\n";
+    for (std::size_t i = 0; i < 1000; ++i) {
+      f << first[i][0] << ',' << first[i][1] << ',' << first[i][2] << ',' << first[i][3] << ',';
+      if (i != 498) f << first[i][4];
+      f << '\n';
+    }
+  }
+  r = icocal("apply --cal " + path("c.icocal.json") + " --input " + path("gap.csv") + " --output " +
+             path("g.csv"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("line 500 of"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("g.csv")));
+  for (const auto& entry : std::filesystem::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().filename().string().find("g.csv.tmp"), std::string::npos);
+
+  // A file marked failed (as autocal --force writes it) is refused by apply and convert.
+  Json failed = file;
+  failed["failed"] = true;
+  failed["failed_reasons"] = {"not enough points on all sides of the sphere"};
+  std::ofstream(path("f.icocal.json")) << failed.dump(1);
+  r = icocal("apply --cal " + path("f.icocal.json") + " --input " + path("d.cwa") + " --output " +
+             path("f.csv"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("marked failed (not enough points on all sides of the sphere)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("f.csv")));
+  r = icocal("convert --cal " + path("f.icocal.json") + " --input " + path("gap.csv") +
+             " --output " + path("f.csv"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("f.csv")));
+  r = icocal("apply --cal " + path("f.icocal.json") + " --input " + path("notemp.csv") +
+             " --output " + path("f.csv") + " --allow-failed --temperature 30");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("is marked failed; it was applied only because of --allow-failed"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST_F(AutocalCli, FitLearnsTemperatureFromGgirsWindows) {

@@ -97,6 +97,78 @@ TEST(Export, CHeaderCompilesAsC99AndMatchesTheCore) {
   }
 }
 
+// With a temperature term the header carries K and T0 and its apply function takes the
+// temperature (firmware written for a file without K then does not compile, instead of silently
+// leaving the term out); compiled and compared with the core as above.
+TEST(Export, CHeaderWithATemperatureTermTakesTheTemperature) {
+  CalibrationFile f = golden();
+  f.sensor.input.zero = Vec3(32768.0, 32768.0, 32768.0);
+  f.temperature = TemperatureTerm{Vec3(0.8e-3, -1.1e-3, 0.45e-3), 27.5, Vec3::Constant(1e-5)};
+  const std::string h = calibrationCHeader(f, "WRIST_T");
+  EXPECT_NE(h.find("a = S (v + O + K (t - T0))"), std::string::npos) << h;
+  EXPECT_NE(h.find("static const float WRIST_T_K[3] = {0.00079999998f, -0.00109999999f, "
+                   "0.000449999992f}; /* g/degC */"),
+            std::string::npos)
+      << h;
+  EXPECT_NE(h.find("#define WRIST_T_T0_C 27.5f"), std::string::npos) << h;
+  const std::string dir = testing::TempDir();
+  writeText(dir + "wrist_t_cal.h", h);
+  writeText(dir + "apply_t_main.c",
+            "#include <stdio.h>\n"
+            "#include \"wrist_t_cal.h\"\n"
+            "int main(void) {\n"
+            "  static const float raw[3][3] = {{32768, 32768, 33024}, {33024, 32768, 32768},\n"
+            "                                  {32600, 32900, 32500}};\n"
+            "  static const float t[3] = {15.0f, 27.5f, 38.25f};\n"
+            "  int k;\n"
+            "  for (k = 0; k < 3; ++k) {\n"
+            "    float a[3];\n"
+            "    wrist_t_apply(raw[k], t[k], a);\n"
+            "    printf(\"%.9g %.9g %.9g\\n\", a[0], a[1], a[2]);\n"
+            "  }\n"
+            "  return 0;\n"
+            "}\n");
+  const std::string exe = dir + "apply_t_main";
+  runAndCapture(std::string(ICOCAL_TEST_C_COMPILER) +
+                " -std=c99 -pedantic -Wall -Wextra -Werror -o " + exe + " " + dir +
+                "apply_t_main.c 2>&1");
+  std::istringstream out(runAndCapture(exe));
+  const double raw[3][3] = {{32768, 32768, 33024}, {33024, 32768, 32768}, {32600, 32900, 32500}};
+  const float t[3] = {15.0f, 27.5f, 38.25f};
+  for (int k = 0; k < 3; ++k) {
+    Sample s;
+    s.axes = {raw[k][0], raw[k][1], raw[k][2]};
+    s.temperature = t[k];
+    const Vec3 expected = f.calibratedG(s);
+    Vec3 got;
+    ASSERT_TRUE(out >> got(0) >> got(1) >> got(2));
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(got(i), expected(i), 1e-5 * std::max(1.0, std::abs(expected(i)))) << k << i;
+  }
+}
+
+// The observations' residual column includes the temperature term when the file has one.
+TEST(Export, ObservationsCsvResidualsIncludeTheTemperatureTerm) {
+  CalibrationFile f = golden();
+  f.temperature = TemperatureTerm{Vec3(2e-3, 0, 0), 20.0, Vec3::Zero()};
+  for (Observation& o : f.observations) o.temperature = 30.0;  // 20 mg on x
+  std::istringstream in(observationsCsv(f));
+  std::string line;
+  std::size_t row = 0;
+  double largest_change_mg = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("target,", 0) == 0) continue;
+    const double residual_mg = std::stod(line.substr(line.rfind(',') + 1));
+    const Observation& o = f.observations[row++];
+    EXPECT_NEAR(residual_mg, 1000 * (f.calibratedFromG(o.mean, 30.0).norm() - 1.0), 1e-9);
+    largest_change_mg =
+        std::max(largest_change_mg,
+                 std::abs(residual_mg - 1000 * (f.fit.calibration.apply(o.mean).norm() - 1.0)));
+  }
+  EXPECT_EQ(row, f.observations.size());
+  EXPECT_GT(largest_change_mg, 10.0);  // the poses along x see the 20 mg
+}
+
 TEST(Export, CPrefixMustBeAnIdentifier) {
   EXPECT_TRUE(isValidCPrefix("ICOCAL"));
   EXPECT_TRUE(isValidCPrefix("_WRIST_2"));
