@@ -1,10 +1,10 @@
 # icocal_ui_tests: UI logic without GL (shortcuts, camera, heat map, capture flow, panels
-# against a mock renderer), and the GUI tests that run icocal-app under xvfb-run and check
-# the picture it renders.
+# against a mock renderer), and the GUI tests that run icocal-app on an Xvfb server of their
+# own (x_server.cpp) and check the picture it renders.
 if(NOT TARGET icocal_ui OR NOT TARGET icocal-app)
   return()
 endif()
-find_program(ICOCAL_XVFB_RUN xvfb-run REQUIRED)
+find_program(ICOCAL_XVFB Xvfb REQUIRED)
 find_program(ICOCAL_XDOTOOL xdotool REQUIRED)  # the end-to-end test's X input events
 add_executable(icocal_ui_tests
   test_shortcuts.cpp
@@ -17,11 +17,11 @@ add_executable(icocal_ui_tests
   test_gui_e2e.cpp
   test_held_sensor.cpp
   test_sessions.cpp
+  x_server.cpp
 )
 target_link_libraries(icocal_ui_tests PRIVATE icocal_ui GTest::gtest_main icocal_warnings)
 target_compile_definitions(icocal_ui_tests PRIVATE
   ICOCAL_APP_PATH="$<TARGET_FILE:icocal-app>"
-  ICOCAL_XVFB_RUN="${ICOCAL_XVFB_RUN}"
   ICOCAL_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
 add_dependencies(icocal_ui_tests icocal-app)
 if(ICOCAL_SANITIZE)

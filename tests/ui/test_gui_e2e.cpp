@@ -9,7 +9,6 @@
 // ICOCAL_E2E_SHOTS=DIR keeps a screenshot of each state in DIR (docs/ uses them).
 #include <poll.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,11 +30,10 @@
 
 #include "core/files/calibration_file.hpp"
 #include "core/model/design.hpp"
+#include "tests/ui/x_server.hpp"
 #include "ui/geometry.hpp"
 #include "ui/held_sensor.hpp"
 #include "ui/renderer.hpp"
-
-extern char** environ;
 
 namespace icocal::ui {
 namespace {
@@ -43,64 +41,8 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-pid_t spawn(const std::vector<std::string>& argv, const std::vector<std::string>& extra_env,
-            int stdout_fd) {
-  std::vector<std::string> env_strings;
-  for (char** e = environ; *e; ++e) env_strings.emplace_back(*e);
-  for (const std::string& e : extra_env) env_strings.push_back(e);
-  std::vector<char*> env, args;
-  for (std::string& e : env_strings) env.push_back(e.data());
-  env.push_back(nullptr);
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  if (stdout_fd >= 0) posix_spawn_file_actions_adddup2(&actions, stdout_fd, STDOUT_FILENO);
-  pid_t pid = -1;
-  if (posix_spawnp(&pid, argv[0].c_str(), &actions, nullptr, args.data(), env.data()) != 0)
-    pid = -1;
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
-}
-
-/// An Xvfb server of its own (it picks a free display and says which).
-class Xvfb {
- public:
-  Xvfb() {
-    int fds[2];
-    if (pipe(fds) != 0) return;
-    pid_ = spawn({"Xvfb", "-displayfd", std::to_string(fds[1]), "-screen", "0", "1280x800x24",
-                  "-nolisten", "tcp"},
-                 {}, -1);
-    close(fds[1]);
-    // Xvfb writes the display number and a newline once it accepts connections.
-    std::string number;
-    const auto end = Clock::now() + 20s;
-    while (Clock::now() < end && number.find('\n') == std::string::npos) {
-      pollfd p{fds[0], POLLIN, 0};
-      if (::poll(&p, 1, 1000) <= 0) continue;
-      char buffer[32] = {};
-      const ssize_t n = read(fds[0], buffer, sizeof buffer - 1);
-      if (n <= 0) break;
-      number.append(buffer, static_cast<std::size_t>(n));
-    }
-    while (!number.empty() && (number.back() == '\n' || number.back() == ' ')) number.pop_back();
-    if (!number.empty() && number.find_first_not_of("0123456789") == std::string::npos)
-      display_ = ":" + number;
-    close(fds[0]);
-  }
-  ~Xvfb() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  const std::string& display() const { return display_; }
-
- private:
-  pid_t pid_ = -1;
-  std::string display_;
-};
+using testing::spawnProcess;
+using testing::XServer;
 
 /// icocal-app with --trace, its stdout read line by line.
 class AppUnderTest {
@@ -110,7 +52,9 @@ class AppUnderTest {
     if (pipe(fds) != 0) return;
     std::vector<std::string> argv{ICOCAL_APP_PATH};
     argv.insert(argv.end(), args.begin(), args.end());
-    pid_ = spawn(argv, env, fds[1]);
+    std::vector<std::string> full_env = testing::appEnvironment();
+    full_env.insert(full_env.end(), env.begin(), env.end());
+    pid_ = spawnProcess(argv, full_env, fds[1]);
     close(fds[1]);
     fd_ = fds[0];
   }
@@ -276,7 +220,7 @@ class E2E : public ::testing::Test {
   }
 
   std::filesystem::path dir_;
-  Xvfb x_;
+  XServer x_;
 };
 
 TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {

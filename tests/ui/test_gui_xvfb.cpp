@@ -1,7 +1,7 @@
-// GUI tests: icocal-app runs under xvfb-run (Mesa llvmpipe) and the picture it writes is
-// checked: the 12 markers in the captured colour where the camera math projects the targets,
-// the heat map uniform once the icosahedron is complete (and not before), and shader
-// failures that print the driver's log and fail.
+// GUI tests: icocal-app runs on an Xvfb server of its own (Mesa llvmpipe) and the picture it writes
+// is checked: the 12 markers in the captured colour where the camera math projects the targets, the
+// heat map uniform once the icosahedron is complete (and not before), and shader failures that
+// print the driver's log and fail.
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -9,11 +9,13 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <stb_image.h>
 
 #include "core/model/design.hpp"
+#include "tests/ui/x_server.hpp"
 #include "ui/camera.hpp"
 #include "ui/colour_scale.hpp"
 #include "ui/heat_map.hpp"
@@ -23,30 +25,14 @@
 namespace icocal::ui {
 namespace {
 
-struct RunResult {
-  int status = -1;
-  std::string output;  ///< stdout and stderr
-};
+using testing::RunResult;
 
-// In the sanitizer build, Mesa's driver is preloaded so that it stays mapped until the leak
-// check at exit: when GLFW unloads it, the blocks its globals pointed to look leaked.
-#ifdef ICOCAL_GL_DRIVER_PRELOAD
-constexpr const char* kAppPrefix = "env LD_PRELOAD=" ICOCAL_GL_DRIVER_PRELOAD " ";
-#else
-constexpr const char* kAppPrefix = "";
-#endif
-
+/// icocal-app with these arguments (split at spaces) on its own X server of this size.
 RunResult runApp(const std::string& arguments, const std::string& screen = "1280x800") {
-  const std::string command = std::string(ICOCAL_XVFB_RUN) + " -a -s \"-screen 0 " + screen +
-                              "x24\" " + kAppPrefix + ICOCAL_APP_PATH + " " + arguments + " 2>&1";
-  RunResult r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) r.output += buffer;
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  std::vector<std::string> argv{ICOCAL_APP_PATH};
+  std::istringstream words(arguments);
+  for (std::string w; words >> w;) argv.push_back(w);
+  return testing::runOnOwnServer(argv, screen + "x24", testing::appEnvironment());
 }
 
 std::filesystem::path tempDir(const char* name) {
@@ -337,7 +323,7 @@ TEST_F(GuiTest, AShaderLinkErrorPrintsTheLogAndFails) {
 
 TEST_F(GuiTest, AMissingShaderDirectorySaysWhatToDo) {
   const RunResult r = runApp("--screenshot x.png --frames 1 --shader-dir /nonexistent/shaders");
-  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("cannot read shader /nonexistent/shaders/sphere.vert"), std::string::npos)
       << r.output;
 }
