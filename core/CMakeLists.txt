@@ -12,6 +12,8 @@ add_library(icocal_core STATIC
   model/design.cpp
   model/fit.cpp
   model/autocal_fit.cpp
+  model/gravity.cpp
+  model/outliers.cpp
   capture/simulator.cpp
   capture/stillness.cpp
   capture/free_living.cpp

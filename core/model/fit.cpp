@@ -36,7 +36,96 @@ std::string rankError(std::span<const Vec3> v) {
   return why;
 }
 
-Result<Estimate> recursiveEstimate(std::span<const Vec3> v, const FitOptions& options) {
+/// Params index → index of the regressor term f(v) that mainly determines it.
+constexpr int kRegressorOf[kParameterCount] = {3, 6, 7, 4, 8, 5, 0, 1, 2};
+/// Diagonal of M⁻¹ for the icosahedron by regressor term (docs/method.md): 3 (linear),
+/// 6 (squares), 15 (products).
+constexpr double kIcosahedronInverseDiagonal[kParameterCount] = {3, 3, 3, 6, 6, 6, 15, 15, 15};
+
+bool onlyCrossAxis(const HeldParameters& held) {
+  for (int k = 0; k < kParameterCount; ++k)
+    if (held[k] && !kHoldCrossAxis[k]) return false;
+  return true;
+}
+
+int freeCount(const HeldParameters& held) {
+  return static_cast<int>(std::count(held.begin(), held.end(), false));
+}
+
+/// Regressor terms left out of the linear regression for a held set.
+std::array<bool, kParameterCount> droppedTerms(const HeldParameters& held) {
+  std::array<bool, kParameterCount> drop{};
+  for (int k = 0; k < kParameterCount; ++k) drop[kRegressorOf[k]] = held[k];
+  return drop;
+}
+
+/// Least squares of Xβ = 1 over the kept regressor terms (dropped ones are 0 in β). Refuses
+/// a rank-deficient kept block.
+Result<Regressor> reducedRegression(std::span<const Vec3> v,
+                                    const std::array<bool, kParameterCount>& drop) {
+  std::vector<int> keep;
+  for (int k = 0; k < kParameterCount; ++k)
+    if (!drop[k]) keep.push_back(k);
+  const int m = static_cast<int>(keep.size());
+  if (v.size() < keep.size()) return Error{rankError(v)};
+  Eigen::MatrixXd xtx = Eigen::MatrixXd::Zero(m, m);
+  Eigen::VectorXd xty = Eigen::VectorXd::Zero(m);
+  Eigen::VectorXd f(m);
+  for (const Vec3& x : v) {
+    const Regressor full = regressor(x);
+    for (int i = 0; i < m; ++i) f(i) = full(keep[i]);
+    xtx.selfadjointView<Eigen::Lower>().rankUpdate(f);
+    xty += f;
+  }
+  xtx.triangularView<Eigen::StrictlyUpper>() = xtx.transpose();
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(xtx);
+  const Eigen::VectorXd d = ldlt.vectorD();
+  const double largest = d.cwiseAbs().maxCoeff();
+  if (ldlt.info() != Eigen::Success || !(largest > 0) || d.minCoeff() <= 1e-10 * largest)
+    return Error{rankError(v)};
+  const Eigen::VectorXd b = ldlt.solve(xty);
+  if (!b.allFinite()) return Error{"The linear regression produced non-finite values."};
+  Regressor beta = Regressor::Zero();
+  for (int i = 0; i < m; ++i) beta(keep[i]) = b(i);
+  return beta;
+}
+
+/// The free block of a 9×9 symmetric matrix, inverted and put back (held rows/columns 0).
+/// Fails when the block is singular relative to its largest eigenvalue.
+std::optional<Mat9> invertFree(const Mat9& a, const HeldParameters& held, double tolerance) {
+  std::vector<int> keep;
+  for (int k = 0; k < kParameterCount; ++k)
+    if (!held[k]) keep.push_back(k);
+  const int m = static_cast<int>(keep.size());
+  Eigen::MatrixXd block(m, m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) block(i, j) = a(keep[i], keep[j]);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(block);
+  if (m == 0) return Mat9::Zero();
+  const double largest = eig.eigenvalues().cwiseAbs().maxCoeff();
+  if (!(largest > 0) || eig.eigenvalues()(0) <= tolerance * largest) return std::nullopt;
+  const Eigen::MatrixXd inv = eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+                              eig.eigenvectors().transpose();
+  Mat9 out = Mat9::Zero();
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) out(keep[i], keep[j]) = inv(i, j);
+  return out;
+}
+
+/// M of the directions permuted into Params order (row k = the term of parameter k).
+Mat9 momentInParamOrder(std::span<const Vec3> directions) {
+  std::vector<Vec3> unit;
+  unit.reserve(directions.size());
+  for (const Vec3& d : directions) unit.push_back(d.normalized());
+  const Mat9 m = momentMatrix(unit);
+  Mat9 p;
+  for (int i = 0; i < kParameterCount; ++i)
+    for (int j = 0; j < kParameterCount; ++j) p(i, j) = m(kRegressorOf[i], kRegressorOf[j]);
+  return p;
+}
+
+Result<Estimate> recursiveEstimate(std::span<const Vec3> v, const FitOptions& options,
+                                   const std::array<bool, kParameterCount>& drop) {
   // Eq. 30–35: refit on the corrected readings until the correction is the identity, while
   // composing the total affine map A = T v + t; then take its symmetric representative.
   std::vector<Vec3> w(v.begin(), v.end());
@@ -44,7 +133,7 @@ Result<Estimate> recursiveEstimate(std::span<const Vec3> v, const FitOptions& op
   Vec3 t = Vec3::Zero();
   const double tolerance = std::max(options.tolerance, 1e-13);
   for (int it = 1; it <= options.max_iterations; ++it) {
-    auto beta = linearRegression(w);
+    auto beta = reducedRegression(w, drop);
     if (!beta) return beta.error();
     auto step = approximateFromBeta(*beta);
     if (!step) return step.error();
@@ -63,18 +152,20 @@ Result<Estimate> recursiveEstimate(std::span<const Vec3> v, const FitOptions& op
                "--method closed or geometric."};
 }
 
-Result<Calibration> closedFormEstimate(std::span<const Vec3> v) {
-  auto beta = linearRegression(v);
+Result<Calibration> closedFormEstimate(std::span<const Vec3> v,
+                                       const std::array<bool, kParameterCount>& drop) {
+  auto beta = reducedRegression(v, drop);
   if (!beta) return beta.error();
   return exactFromBeta(*beta);
 }
 
 /// Weights 1/var(r_i) at a calibration.
 std::vector<double> residualWeights(const Calibration& c, std::span<const Observation> obs,
-                                    double fallback_sigma_g) {
+                                    double fallback_sigma_g, double model_error_g) {
   std::vector<double> w;
   w.reserve(obs.size());
-  for (const Observation& o : obs) w.push_back(1.0 / residualVariance(c, o, fallback_sigma_g));
+  for (const Observation& o : obs)
+    w.push_back(1.0 / residualVariance(c, o, fallback_sigma_g, model_error_g));
   return w;
 }
 
@@ -109,11 +200,20 @@ double weightedCost(const Calibration& c, std::span<const Observation> obs,
 }
 
 /// Levenberg–Marquardt on Σ w_i r_i², weights fixed. Returns iterations used.
+/// Held parameters do not move (their rows of the normal equations are the identity).
 Result<int> levenbergMarquardt(Calibration& c, std::span<const Observation> obs,
-                               std::span<const double> weights, const FitOptions& options) {
+                               std::span<const double> weights, const FitOptions& options,
+                               const HeldParameters& held) {
   double lambda = 1e-6;
   for (int it = 1; it <= options.max_iterations; ++it) {
-    const NormalEquations ne = normalEquations(c, obs, weights);
+    NormalEquations ne = normalEquations(c, obs, weights);
+    for (int k = 0; k < kParameterCount; ++k) {
+      if (!held[k]) continue;
+      ne.jtj.row(k).setZero();
+      ne.jtj.col(k).setZero();
+      ne.jtj(k, k) = 1.0;
+      ne.jtr(k) = 0.0;
+    }
     if (!std::isfinite(ne.cost))
       return Error{"The geometric refinement diverged (non-finite cost)."};
     const Params p = c.toParams();
@@ -155,6 +255,94 @@ std::string_view toString(FitMethod m) {
       return "recursive";
   }
   return "?";
+}
+
+std::string modelName(const HeldParameters& held) {
+  if (held == kFitAll) return "symmetric-9";
+  if (held == kHoldCrossAxis) return "offset-scale-6";
+  return "symmetric-9-held-" + std::to_string(kParameterCount - freeCount(held));
+}
+
+std::vector<std::string> heldNames(const HeldParameters& held) {
+  std::vector<std::string> names;
+  for (int k = 0; k < kParameterCount; ++k)
+    if (held[k]) names.emplace_back(kParameterNames[k]);
+  return names;
+}
+
+std::optional<HeldParameters> heldForModel(std::string_view name) {
+  if (name == "symmetric-9") return kFitAll;
+  if (name == "offset-scale-6") return kHoldCrossAxis;
+  return std::nullopt;
+}
+
+Params varianceInflation(std::span<const Vec3> directions, const HeldParameters& held) {
+  Params vif = Params::Constant(INFINITY);
+  for (int k = 0; k < kParameterCount; ++k)
+    if (held[k]) vif(k) = 0.0;
+  if (directions.empty()) return vif;
+  const auto inv = invertFree(momentInParamOrder(directions), held, 1e-10);
+  if (!inv) return vif;
+  for (int k = 0; k < kParameterCount; ++k)
+    if (!held[k]) vif(k) = (*inv)(k, k) / kIcosahedronInverseDiagonal[kRegressorOf[k]];
+  return vif;
+}
+
+Result<HeldParameters> identifiableSubModel(std::span<const Vec3> directions,
+                                            const SubModelOptions& options) {
+  // The rank test of designRank (eigenvalues below 1e-5 of the largest are zero) on the free
+  // block, then the variance inflation of each free cross-axis term. Fewest held first; of
+  // equally many, the smallest worst inflation.
+  const int cross[3] = {1, 2, 4};
+  const Mat9 m = momentInParamOrder(directions);
+  std::optional<HeldParameters> best;
+  int best_held = 4;
+  double best_worst = INFINITY;
+  for (int mask = 0; mask < 8; ++mask) {
+    HeldParameters held{};
+    int count = 0;
+    for (int b = 0; b < 3; ++b)
+      if (mask & (1 << b)) held[cross[b]] = true, ++count;
+    if (count > best_held || directions.size() < static_cast<std::size_t>(freeCount(held)))
+      continue;
+    const auto inv = invertFree(m, held, 1e-5);
+    if (!inv) continue;
+    double worst = 0.0;
+    for (int c : cross)
+      if (!held[c]) worst = std::max(worst, (*inv)(c, c) / kIcosahedronInverseDiagonal[6]);
+    if (worst > options.max_variance_inflation) continue;
+    if (count < best_held || worst < best_worst) best = held, best_held = count, best_worst = worst;
+  }
+  if (!best) {
+    if (directions.size() < static_cast<std::size_t>(kParameterCount - 3))
+      return Error{rankError(directions)};
+    // Not even offsets and scales: name those in the null space of their block.
+    const Eigen::Matrix<double, 6, 6> block = [&] {
+      const int keep[6] = {0, 3, 5, 6, 7, 8};
+      Eigen::Matrix<double, 6, 6> b;
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) b(i, j) = m(keep[i], keep[j]);
+      return b;
+    }();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(block);
+    const double largest = eig.eigenvalues().cwiseAbs().maxCoeff();
+    const char* names[6] = {"Sxx", "Syy", "Szz", "Ox", "Oy", "Oz"};
+    std::string missing;
+    int count = 0;
+    for (int i = 0; i < 6; ++i) {
+      double weight = 0.0;
+      for (int k = 0; k < 6; ++k)
+        if (eig.eigenvalues()(k) <= 1e-5 * largest)
+          weight += eig.eigenvectors()(i, k) * eig.eigenvectors()(i, k);
+      if (weight > 0.25) missing += (missing.empty() ? "" : ", ") + std::string(names[i]), ++count;
+    }
+    if (missing.empty()) return Error{rankError(directions)};
+    return Error{"The " + std::to_string(directions.size()) + " poses do not determine " + missing +
+                 ", even with the cross-axis terms held at 0: each axis must point " +
+                 "both up and down (or be tilted well away from level) in some poses. Add poses "
+                 "at the 12 icosahedron targets."};
+  }
+  return *best;
 }
 
 std::optional<FitMethod> parseFitMethod(std::string_view name) {
@@ -254,7 +442,8 @@ double geometricResidual(const Calibration& c, const Vec3& v, Params* jacobian) 
   return norm - 1.0;
 }
 
-double residualVariance(const Calibration& c, const Observation& o, double fallback_sigma_g) {
+double residualVariance(const Calibration& c, const Observation& o, double fallback_sigma_g,
+                        double model_error_g) {
   const Vec3 a = c.apply(o.mean);
   const Vec3 u = a / a.norm();
   const Vec3 su = c.S.transpose() * u;
@@ -263,19 +452,18 @@ double residualVariance(const Calibration& c, const Observation& o, double fallb
     const double n = static_cast<double>(std::max<std::size_t>(o.samples, 1));
     var = su.squaredNorm() * fallback_sigma_g * fallback_sigma_g / n;
   }
-  return var;
+  return var + model_error_g * model_error_g;
 }
 
 Result<Mat9> parameterCovariance(const Calibration& c, std::span<const Observation> obs,
-                                 double fallback_sigma_g) {
-  const std::vector<double> w = residualWeights(c, obs, fallback_sigma_g);
+                                 double fallback_sigma_g, const HeldParameters& held,
+                                 double model_error_g) {
+  const std::vector<double> w = residualWeights(c, obs, fallback_sigma_g, model_error_g);
   const NormalEquations ne = normalEquations(c, obs, w);
-  const Eigen::SelfAdjointEigenSolver<Mat9> eig(ne.jtj);
-  const double largest = eig.eigenvalues().cwiseAbs().maxCoeff();
-  if (!(largest > 0) || eig.eigenvalues()(0) <= 1e-12 * largest)
+  auto inv = invertFree(ne.jtj, held, 1e-12);
+  if (!inv)
     return Error{"The Fisher information of the poses is singular: " + rankError(means(obs))};
-  return Mat9(eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
-              eig.eigenvectors().transpose());
+  return *inv;
 }
 
 Result<Mat9> cramerRaoBound(const Calibration& truth, std::span<const Vec3> directions,
@@ -307,25 +495,41 @@ NormError normError(std::span<const Vec3> a) {
 }
 
 Result<Estimate> estimateCalibration(std::span<const Observation> observations,
-                                     const FitOptions& options) {
+                                     const FitOptions& options, const HeldParameters& held) {
   const std::vector<Vec3> v = means(observations);
+  const auto drop = droppedTerms(held);
+  const bool algebraic_ok = onlyCrossAxis(held) && (held == kFitAll || [&] {
+                              const Params prior = options.prior.toParams();
+                              for (int k = 0; k < kParameterCount; ++k)
+                                if (held[k] && prior(k) != 0.0) return false;
+                              return true;
+                            }());
+  if (options.method != FitMethod::kGeometric && !algebraic_ok)
+    return Error{"The " + std::string(toString(options.method)) +
+                 " method can hold only the cross-axis terms, at 0; use --method geometric."};
   switch (options.method) {
     case FitMethod::kRecursive:
-      return recursiveEstimate(v, options);
+      return recursiveEstimate(v, options, drop);
     case FitMethod::kClosedForm: {
-      auto c = closedFormEstimate(v);
+      auto c = closedFormEstimate(v, drop);
       if (!c) return c.error();
       return Estimate{*c, 1};
     }
     case FitMethod::kGeometric: {
-      auto start = closedFormEstimate(v);
+      auto start = closedFormEstimate(v, drop);
       if (!start) return start.error();
-      Calibration c = *start;
+      // Held parameters start (and stay) at their prior.
+      Params p = start->toParams();
+      const Params prior = options.prior.toParams();
+      for (int k = 0; k < kParameterCount; ++k)
+        if (held[k]) p(k) = prior(k);
+      Calibration c = Calibration::fromParams(p);
       // Weights from the start, refine, then once more with weights at the refined estimate.
       int iterations = 0;
       for (int pass = 0; pass < 2; ++pass) {
-        const std::vector<double> w = residualWeights(c, observations, options.fallback_sigma_g);
-        auto used = levenbergMarquardt(c, observations, w, options);
+        const std::vector<double> w =
+            residualWeights(c, observations, options.fallback_sigma_g, options.pose_model_error_g);
+        auto used = levenbergMarquardt(c, observations, w, options, held);
         if (!used) return used.error();
         iterations += *used;
       }
@@ -356,25 +560,39 @@ Result<FitResult> fitCalibration(std::span<const Observation> observations,
     return Error{msg};
   }
 
-  if (designRank(means(usable)) < kParameterCount) return Error{rankError(means(usable))};
-  auto estimate = estimateCalibration(usable, options);
+  if (options.held) {
+    r.held = *options.held;
+    if (!invertFree(momentInParamOrder(means(usable)), r.held, 1e-5))
+      return Error{"The poses do not identify the free parameters of the " + modelName(r.held) +
+                   " model. " + rankError(means(usable))};
+  } else {
+    auto held = identifiableSubModel(means(usable), options.sub_model);
+    if (!held) return held.error();
+    r.held = *held;
+  }
+  r.model = modelName(r.held);
+  const int free = freeCount(r.held);
+  if (usable.size() < static_cast<std::size_t>(free)) return Error{rankError(means(usable))};
+  auto estimate = estimateCalibration(usable, options, r.held);
   if (!estimate) return estimate.error();
   r.calibration = estimate->calibration;
   r.iterations = estimate->iterations;
 
-  auto covariance = parameterCovariance(r.calibration, usable, options.fallback_sigma_g);
+  auto covariance = parameterCovariance(r.calibration, usable, options.fallback_sigma_g, r.held,
+                                        options.pose_model_error_g);
   if (!covariance) return covariance.error();
 
   std::vector<Vec3> before = means(usable), after;
   after.reserve(usable.size());
-  const std::vector<double> w = residualWeights(r.calibration, usable, options.fallback_sigma_g);
+  const std::vector<double> w =
+      residualWeights(r.calibration, usable, options.fallback_sigma_g, options.pose_model_error_g);
   for (std::size_t i = 0; i < usable.size(); ++i) {
     after.push_back(r.calibration.apply(usable[i].mean));
     const double res = after.back().norm() - 1.0;
     r.residuals_g.push_back(res);
     r.chi2 += w[i] * res * res;
   }
-  r.dof = static_cast<int>(usable.size()) - kParameterCount;
+  r.dof = static_cast<int>(usable.size()) - free;
   r.noise_from_residuals = std::none_of(
       usable.begin(), usable.end(), [](const Observation& o) { return o.covariance.trace() > 0; });
   if (r.dof > 0)
@@ -397,9 +615,16 @@ Result<FitResult> fitCalibration(std::span<const Observation> observations,
     r.warnings.push_back(msg.str());
   }
   if (r.dof == 0)
-    r.warnings.push_back(
-        "Exactly 9 poses: the fit interpolates them, so nothing checks it. "
-        "Capture all 12 targets.");
+    r.warnings.push_back("Exactly " + std::to_string(free) +
+                         " poses for as many parameters: the fit interpolates them, so nothing "
+                         "checks it. Capture all 12 targets.");
+  if (!options.held && r.held != kFitAll) {
+    std::string names;
+    for (const std::string& n : heldNames(r.held)) names += (names.empty() ? "" : ", ") + n;
+    r.warnings.push_back("Cross-axis terms not calibrated (" + names +
+                         " held at 0): the poses lie too close to the axes to determine them. "
+                         "Add tilted poses (the icosahedron targets) to calibrate them.");
+  }
   return r;
 }
 

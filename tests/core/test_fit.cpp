@@ -147,14 +147,23 @@ TEST(Fit, AnalyticJacobianMatchesCentralDifferences) {
   }
 }
 
-TEST(Fit, SixAxisAlignedPosesAreRefusedWithTheReason) {
+TEST(Fit, SixAxisAlignedPosesFitOffsetsAndScalesOrRefuseTheFullModel) {
   const std::vector<Vec3> six = {Vec3::UnitX(),  -Vec3::UnitX(), Vec3::UnitY(),
                                  -Vec3::UnitY(), Vec3::UnitZ(),  -Vec3::UnitZ()};
   std::vector<Vec3> many(six);
   many.insert(many.end(), six.begin(), six.end());
+  Calibration diagonal = adxlTruth();
+  diagonal.S = Mat3(adxlTruth().S.diagonal().asDiagonal());
   for (FitMethod m : {FitMethod::kGeometric, FitMethod::kClosedForm, FitMethod::kRecursive}) {
     FitOptions options;
     options.method = m;
+    // Left to choose, the fit holds the cross-axis terms the poses cannot see.
+    auto sub = fitCalibration(exactPoses(diagonal, many), options);
+    ASSERT_TRUE(sub.ok()) << toString(m) << ": " << sub.error().message;
+    EXPECT_EQ(sub->model, "offset-scale-6");
+    expectRecovers(sub->calibration, diagonal, 1e-7);
+    // Asked for all nine, it refuses and says why.
+    options.held = kFitAll;
     auto fit = fitCalibration(exactPoses(adxlTruth(), many), options);
     ASSERT_FALSE(fit.ok());
     const std::string& why = fit.error().message;

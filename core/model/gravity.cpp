@@ -1,0 +1,35 @@
+#include "core/model/gravity.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace icocal {
+
+double normalGravityWgs84(double latitude_deg) {
+  const double s = std::sin(latitude_deg * std::numbers::pi / 180.0);
+  const double s2 = s * s;
+  return 9.7803253359 * (1.0 + 0.00193185265241 * s2) / std::sqrt(1.0 - 0.00669437999013 * s2);
+}
+
+Result<double> localGravity(double latitude_deg, double altitude_m) {
+  if (!(latitude_deg >= -90.0 && latitude_deg <= 90.0))
+    return Error{"The latitude must be between -90 and 90 degrees (north positive)."};
+  if (!(altitude_m >= -500.0 && altitude_m <= 9000.0))
+    return Error{"The altitude must be between -500 and 9000 m above sea level."};
+  return normalGravityWgs84(latitude_deg) - kFreeAirGradient * altitude_m;
+}
+
+Status checkGravity(double g_m_s2) {
+  if (!(g_m_s2 >= 9.76 && g_m_s2 <= 9.84)) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "Gravity %g m/s² is not a value found on the Earth's surface (9.78 at the "
+                  "equator to 9.83 at the poles): give it in m/s², or give --latitude instead.",
+                  g_m_s2);
+    return Error{buf};
+  }
+  return Ok{};
+}
+
+}  // namespace icocal
