@@ -90,6 +90,10 @@ void StillnessDetector::addToRun(double t, const Vec3& v, float temperature) {
     run_ref_ = v;
     run_sum_.setZero();
     run_sum2_.setZero();
+    run_lag1_.setZero();
+    run_first_.setZero();
+    run_last_.setZero();
+    run_before_last_.setZero();
     run_t_start_ = t;
     run_temp_sum_ = 0.0;
     run_temp_n_ = 0;
@@ -97,6 +101,10 @@ void StillnessDetector::addToRun(double t, const Vec3& v, float temperature) {
   const Vec3 d = v - run_ref_;
   run_sum_ += d;
   run_sum2_.noalias() += d * d.transpose();
+  if (run_n_ > 0) run_lag1_ += d.cwiseProduct(run_last_);
+  if (run_n_ == 0) run_first_ = d;
+  run_before_last_ = run_last_;
+  run_last_ = d;
   ++run_n_;
   run_t_end_ = t;
   if (!std::isnan(temperature)) {
@@ -105,10 +113,13 @@ void StillnessDetector::addToRun(double t, const Vec3& v, float temperature) {
   }
 }
 
-void StillnessDetector::removeFromRun(const Vec3& v, float temperature) {
+void StillnessDetector::removeFromRun(const Vec3& v, float temperature, const Vec3& new_last) {
   const Vec3 d = v - run_ref_;
+  const Vec3 last = new_last - run_ref_;
   run_sum_ -= d;
   run_sum2_.noalias() -= d * d.transpose();
+  if (run_n_ >= 2) run_lag1_ -= d.cwiseProduct(last);
+  run_last_ = last;
   --run_n_;
   if (!std::isnan(temperature)) {
     run_temp_sum_ -= temperature;
@@ -124,9 +135,29 @@ Observation StillnessDetector::runObservation() const {
   const double n = static_cast<double>(run_n_);
   o.mean = run_ref_ + run_sum_ / n;
   if (run_n_ >= 2) {
-    // Sample covariance from shifted sums; the covariance of the mean is that over n.
+    // Sample covariance from shifted sums. The samples of a hold are correlated (tremor, the
+    // sensor's own low-pass filter, 1/f noise), so the covariance of the mean is not that over
+    // n: each axis's variance of the mean is scaled by the AR(1) factor of its lag-1
+    // autocorrelation (an effective sample size, docs/core.md).
     const Mat3 sample_cov = (run_sum2_ - run_sum_ * run_sum_.transpose() / n) / (n - 1.0);
-    o.covariance = sample_cov / n;
+    const Vec3 m = run_sum_ / n;
+    Vec3 factor = Vec3::Ones();
+    for (int a = 0; a < 3; ++a) {
+      const double c0 = sample_cov(a, a) * (n - 1.0);
+      if (!(c0 > 0.0) || run_n_ < 8) continue;
+      const double c1 = run_lag1_(a) - m(a) * (2.0 * run_sum_(a) - run_first_(a) - run_last_(a)) +
+                        (n - 1.0) * m(a) * m(a);
+      double rho = c1 / c0;
+      rho += (1.0 + 3.0 * rho) / n;  // the estimator's bias (Marriott & Pope 1954)
+      rho = std::clamp(rho, 0.0, 0.99);
+      // Var(mean) = σ²/n · f, f = (1+ρ)/(1−ρ) − 2ρ(1−ρⁿ)/(n(1−ρ)²) for AR(1); and the sample
+      // variance underestimates σ² by (n − f)/(n − 1).
+      const double f = (1.0 + rho) / (1.0 - rho) -
+                       2.0 * rho * (1.0 - std::pow(rho, n)) / (n * (1.0 - rho) * (1.0 - rho));
+      factor(a) = std::max(1.0, f) * (n - 1.0) / std::max(n - f, 1.0);
+    }
+    const Vec3 root = factor.cwiseSqrt();
+    o.covariance = (root.asDiagonal() * sample_cov * root.asDiagonal()) / n;
   }
   o.t_start = run_t_start_;
   o.t_end = run_t_end_;
@@ -159,7 +190,8 @@ bool StillnessDetector::endRun(double t_break, bool trim) {
       if (e.t > run_t_end_ + kTimeSlack) continue;  // not part of the run (the breaking one)
       if (e.t < run_t_start_ - kTimeSlack) break;
       if (e.t > cutoff && run_n_ > 0) {
-        removeFromRun(e.v + window_ref_, e.temperature);
+        const Vec3 before = k > 0 ? ring_[(head_ + k - 1) & mask].v : e.v;
+        removeFromRun(e.v + window_ref_, e.temperature, before + window_ref_);
       } else {
         new_end = e.t;
         found_end = true;
@@ -258,7 +290,7 @@ StillEvent StillnessDetector::push(const Sample& sample) {
       const Vec3 run_var =
           (run_sum2_.diagonal() - run_sum_.cwiseProduct(run_sum_) / rn) / (rn - 1.0);
       if (run_var.maxCoeff() >= max_var) {
-        removeFromRun(v, sample.temperature);
+        removeFromRun(v, sample.temperature, run_ref_ + run_before_last_);
         if (endRun(t, false)) event = StillEvent::kRunEnded;
         in_run_ = true;
         addToRun(t, v, sample.temperature);

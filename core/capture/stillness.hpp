@@ -123,7 +123,8 @@ class StillnessDetector {
   bool disturb(StillState why, double t);
   bool endRun(double t_break, bool trim);
   void addToRun(double t, const Vec3& v, float temperature);
-  void removeFromRun(const Vec3& v, float temperature);
+  /// Removes the run's last sample v; `new_last` is the sample that becomes the last one.
+  void removeFromRun(const Vec3& v, float temperature, const Vec3& new_last);
   void windowPush(double t, const Vec3& v, float temperature);
   void windowPopOlderThan(double t_min);
   Observation runObservation() const;
@@ -156,6 +157,11 @@ class StillnessDetector {
   Vec3 run_ref_ = Vec3::Zero();
   Vec3 run_sum_ = Vec3::Zero();
   Mat3 run_sum2_ = Mat3::Zero();
+  // For the lag-1 autocorrelation of each axis: Σ d_t ∘ d_{t−1}, the first and last d.
+  Vec3 run_lag1_ = Vec3::Zero();
+  Vec3 run_first_ = Vec3::Zero();
+  Vec3 run_last_ = Vec3::Zero();
+  Vec3 run_before_last_ = Vec3::Zero();
   double run_t_start_ = 0.0, run_t_end_ = 0.0;
   double run_temp_sum_ = 0.0;
   std::size_t run_temp_n_ = 0;

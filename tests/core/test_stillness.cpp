@@ -225,9 +225,10 @@ TEST(Stillness, ASlowCreepIsNotOneLongHold) {
   ASSERT_GE(runs.size(), 3u);
   for (const Observation& o : runs) {
     EXPECT_LT(o.t_end - o.t_start, 8.0);
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_LT(std::sqrt(o.covariance(i, i) * static_cast<double>(o.samples)), 0.013);
-    }
+    // A creeping mean makes the samples of a run correlated: the covariance of its mean is
+    // well above the white-noise value (4 mg)²/n on the axis that creeps (x), not on y.
+    EXPECT_GT(std::sqrt(o.covariance(0, 0) * static_cast<double>(o.samples)), 0.008);
+    EXPECT_LT(std::sqrt(o.covariance(1, 1) * static_cast<double>(o.samples)), 0.006);
   }
 }
 
