@@ -175,19 +175,21 @@ json toJson(const SessionOptions& o) {
               {"mode", toString(o.mode)},
               {"target_tolerance_deg", o.target_tolerance_deg},
               {"uncalibrated_tolerance_deg", o.uncalibrated_tolerance_deg},
-              {"outlier_factor", o.outlier_factor},
-              {"outlier_floor_mg", o.outlier_floor_mg},
               {"fit",
                {{"method", toString(o.fit.method)},
                 {"max_iterations", o.fit.max_iterations},
                 {"tolerance", o.fit.tolerance},
-                {"fallback_sigma_g", o.fit.fallback_sigma_g}}},
+                {"fallback_sigma_g", o.fit.fallback_sigma_g},
+                {"pose_model_error_g", o.fit.pose_model_error_g}}},
               {"verdict",
                {{"min_d_efficiency", v.min_d_efficiency},
                 {"max_residual_rms_mg", v.max_residual_rms_mg},
                 {"max_scale_stderr", v.max_scale_stderr},
                 {"max_offset_stderr_g", v.max_offset_stderr_g},
-                {"reject_outliers", v.reject_outliers}}}};
+                {"reject_outliers", v.reject_outliers},
+                {"max_temperature_span_c", v.max_temperature_span_c},
+                {"outlier_family_alpha", v.outliers.family_alpha},
+                {"outlier_prior_dof", v.outliers.prior_dof}}}};
 }
 
 Result<SessionOptions> sessionOptionsFromJson(const json& j) {
@@ -212,8 +214,11 @@ Result<SessionOptions> sessionOptionsFromJson(const json& j) {
         read(s, "onset_trim_s", o.stillness.onset_trim_s),
         read(j, "target_tolerance_deg", o.target_tolerance_deg),
         read(j, "uncalibrated_tolerance_deg", o.uncalibrated_tolerance_deg),
-        read(j, "outlier_factor", o.outlier_factor),
-        read(j, "outlier_floor_mg", o.outlier_floor_mg), read(f, "max_iterations", max_iterations),
+        read(f, "max_iterations", max_iterations),
+        read(f, "pose_model_error_g", o.fit.pose_model_error_g),
+        read(v, "max_temperature_span_c", o.verdict.max_temperature_span_c),
+        read(v, "outlier_family_alpha", o.verdict.outliers.family_alpha),
+        read(v, "outlier_prior_dof", o.verdict.outliers.prior_dof),
         read(f, "tolerance", o.fit.tolerance), read(f, "fallback_sigma_g", o.fit.fallback_sigma_g),
         read(v, "min_d_efficiency", o.verdict.min_d_efficiency),
         read(v, "max_residual_rms_mg", o.verdict.max_residual_rms_mg),
@@ -225,6 +230,13 @@ Result<SessionOptions> sessionOptionsFromJson(const json& j) {
     return Error{"settings: fit.max_iterations must be 1..1000000"};
   }
   o.fit.max_iterations = static_cast<int>(max_iterations);
+  if (!(o.fit.pose_model_error_g >= 0.0 && o.fit.pose_model_error_g < 0.1) ||
+      !(o.verdict.outliers.family_alpha > 0.0 && o.verdict.outliers.family_alpha < 0.5) ||
+      !(o.verdict.outliers.prior_dof >= 0.0)) {
+    return Error{
+        "settings: fit.pose_model_error_g must be 0..0.1 g, verdict.outlier_family_alpha "
+        "0..0.5 and verdict.outlier_prior_dof ≥ 0"};
+  }
   if (!(o.stillness.window_s > 0.0 && o.stillness.hold_s > 0.0 && o.stillness.max_sd_g > 0.0)) {
     return Error{"settings: the stillness window, hold time and threshold must be positive"};
   }

@@ -264,52 +264,6 @@ void Session::setMode(CaptureMode mode) {
   snapshot_.mode = mode;
 }
 
-// Leave-one-out residuals and outlier flags, in passes: each pass fits the unflagged poses
-// without pose i and compares how far that fit misses pose i with how far it misses the
-// poses it was fitted to. The worst pose beyond the limit is flagged and left out of the
-// next pass, so one bad pose does not drag its neighbours' figures (with 12 poses and 9
-// parameters a fit absorbs much of a single outlier).
-void Session::leaveOneOut(std::vector<PoseReport>& poses) const {
-  const std::size_t n = poses.size();
-  std::vector<bool> flagged(n, false);
-  std::vector<Observation> others;
-  for (std::size_t pass = 0; pass < n; ++pass) {
-    std::size_t unflagged = 0;
-    for (std::size_t i = 0; i < n; ++i) unflagged += flagged[i] ? 0 : 1;
-    // The fit without pose i needs at least 9 poses, and one more to be checked at all.
-    if (unflagged <= static_cast<std::size_t>(kParameterCount)) break;
-    double worst_ratio = 0.0;
-    std::size_t worst = n;
-    for (std::size_t i = 0; i < n; ++i) {
-      others.clear();
-      for (std::size_t j = 0; j < n; ++j) {
-        if (j != i && !flagged[j]) others.push_back(poses[j].observation);
-      }
-      auto loo = estimateCalibration(others, options_.fit);
-      if (!loo) {
-        poses[i].loo_residual_mg = NAN;
-        continue;
-      }
-      const double r_i = geometricResidual(loo->calibration, poses[i].observation.mean) * 1000.0;
-      poses[i].loo_residual_mg = r_i;
-      if (flagged[i]) continue;
-      double others_sq = 0.0;
-      for (const Observation& o : others) {
-        const double r = geometricResidual(loo->calibration, o.mean) * 1000.0;
-        others_sq += r * r;
-      }
-      const double others_rms = std::sqrt(others_sq / static_cast<double>(others.size()));
-      const double limit =
-          std::max(options_.outlier_floor_mg, options_.outlier_factor * others_rms);
-      const double ratio = std::abs(r_i) / limit;
-      if (ratio > worst_ratio) worst_ratio = ratio, worst = i;
-    }
-    if (worst_ratio <= 1.0 || worst == n) break;
-    flagged[worst] = true;
-  }
-  for (std::size_t i = 0; i < n; ++i) poses[i].outlier = flagged[i];
-}
-
 void Session::recompute() {
   SessionSnapshot& s = snapshot_;
   ++s.revision;
@@ -321,6 +275,8 @@ void Session::recompute() {
   s.targets_needed.clear();
   s.residual_rms_mg = NAN;
   s.verdict = Verdict{};
+  s.outlier_test = OutlierReport{};
+  s.temperature_span_c = temperatureSpan(observations_);
 
   std::vector<Vec3> means;
   means.reserve(observations_.size());
@@ -328,73 +284,13 @@ void Session::recompute() {
     means.push_back(o.mean);
     if (o.target != kFreePose) s.target_captured[static_cast<std::size_t>(o.target)] = true;
   }
-  const std::size_t n = observations_.size();
   s.coverage =
       static_cast<double>(std::count(s.target_captured.begin(), s.target_captured.end(), true)) /
       kTargetCount;
-  s.rank = n == 0 ? 0 : designRank(means);
-
-  if (s.rank == kParameterCount) {
-    auto fit = fitCalibration(observations_, options_.fit);
-    if (fit) {
-      s.fit = std::move(*fit);
-    } else {
-      s.no_fit_reason = fit.error().message;
-    }
-  } else {
-    s.no_fit_reason = n == 0 ? std::string(
-                                   "No pose captured yet: hold the sensor still at the "
-                                   "highlighted target.")
-                             : describeRankDeficiency(means);
-    // Which uncaptured targets bring the design to rank 9: greedily, farthest first.
-    std::vector<Vec3> design;
-    for (const Vec3& m : means) design.push_back(m.normalized());
-    std::array<bool, kTargetCount> taken = s.target_captured;
-    int rank = s.rank;
-    const auto& targets = icosahedronTargets();
-    while (rank < kParameterCount) {
-      int best = -1;
-      double best_angle = -1.0;
-      for (int k = 0; k < kTargetCount; ++k) {
-        if (taken[static_cast<std::size_t>(k)]) continue;
-        double nearest = 180.0;
-        for (const Vec3& d : design)
-          nearest = std::min(nearest, angleDeg(d, targets[static_cast<std::size_t>(k)]));
-        if (nearest > best_angle) best_angle = nearest, best = k;
-      }
-      if (best < 0) break;
-      taken[static_cast<std::size_t>(best)] = true;
-      design.push_back(targets[static_cast<std::size_t>(best)]);
-      const int new_rank = designRank(design);
-      if (new_rank > rank) {
-        s.targets_needed.push_back(best);
-        rank = new_rank;
-      } else {
-        design.pop_back();
-      }
-    }
-    std::sort(s.targets_needed.begin(), s.targets_needed.end());
-  }
-
-  // Per pose: residual under the fit, leave-one-out residual (fit of the others), target angle.
-  double sum_sq = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    PoseReport p;
-    p.observation = observations_[i];
-    const Vec3 a = s.fit ? s.fit->calibration.apply(p.observation.mean) : p.observation.mean;
-    p.direction = a.normalized();
-    if (p.observation.target != kFreePose) {
-      p.target_angle_deg = angleDeg(
-          p.direction, icosahedronTargets()[static_cast<std::size_t>(p.observation.target)]);
-    }
-    if (s.fit) {
-      p.residual_mg = geometricResidual(s.fit->calibration, p.observation.mean) * 1000.0;
-      sum_sq += p.residual_mg * p.residual_mg;
-    }
-    s.poses.push_back(p);
-  }
-  if (s.fit && n > 0) s.residual_rms_mg = std::sqrt(sum_sq / static_cast<double>(n));
-  if (s.fit) leaveOneOut(s.poses);
+  s.rank = means.empty() ? 0 : designRank(means);
+  fitPoses(means);
+  if (s.rank < kParameterCount) findTargetsNeeded(means);
+  reportPoses();
 
   // Next pose.
   std::vector<Vec3> directions;
@@ -403,10 +299,106 @@ void Session::recompute() {
   s.next_target = next.target;
   s.next_direction = next.direction;
 
-  // Verdict.
+  judge();
+  refreshLive();
+}
+
+// The fit: all nine parameters from rank 9; from 9 poses on, a design that leaves cross-axis
+// terms undetermined (poses near the axes) fits offsets and scales with those held at 0.
+void Session::fitPoses(std::span<const Vec3> means) {
+  SessionSnapshot& s = snapshot_;
+  const std::size_t n = means.size();
+  if (n == 0) {
+    s.no_fit_reason = "No pose captured yet: hold the sensor still at the highlighted target.";
+    return;
+  }
+  if (s.rank == kParameterCount || n >= static_cast<std::size_t>(kParameterCount)) {
+    auto fit = fitCalibration(observations_, options_.fit);
+    if (fit) {
+      s.fit = std::move(*fit);
+      return;
+    }
+    s.no_fit_reason = fit.error().message;
+    return;
+  }
+  s.no_fit_reason = describeRankDeficiency(means);
+}
+
+// Which uncaptured targets bring the design to rank 9: greedily, farthest first.
+void Session::findTargetsNeeded(std::span<const Vec3> means) {
+  SessionSnapshot& s = snapshot_;
+  std::vector<Vec3> design;
+  for (const Vec3& m : means) design.push_back(m.normalized());
+  std::array<bool, kTargetCount> taken = s.target_captured;
+  int rank = s.rank;
+  const auto& targets = icosahedronTargets();
+  while (rank < kParameterCount) {
+    int best = -1;
+    double best_angle = -1.0;
+    for (int k = 0; k < kTargetCount; ++k) {
+      if (taken[static_cast<std::size_t>(k)]) continue;
+      double nearest = 180.0;
+      for (const Vec3& d : design)
+        nearest = std::min(nearest, angleDeg(d, targets[static_cast<std::size_t>(k)]));
+      if (nearest > best_angle) best_angle = nearest, best = k;
+    }
+    if (best < 0) break;
+    taken[static_cast<std::size_t>(best)] = true;
+    design.push_back(targets[static_cast<std::size_t>(best)]);
+    const int new_rank = designRank(design);
+    if (new_rank > rank) {
+      s.targets_needed.push_back(best);
+      rank = new_rank;
+    } else {
+      design.pop_back();
+    }
+  }
+  std::sort(s.targets_needed.begin(), s.targets_needed.end());
+}
+
+// Per pose: residual under the fit, target angle, and (from judge) the outlier test's figures.
+void Session::reportPoses() {
+  SessionSnapshot& s = snapshot_;
+  double sum_sq = 0.0;
+  for (const Observation& o : observations_) {
+    PoseReport p;
+    p.observation = o;
+    const Vec3 a = s.fit ? s.fit->calibration.apply(o.mean) : o.mean;
+    p.direction = a.normalized();
+    if (o.target != kFreePose) {
+      p.target_angle_deg =
+          angleDeg(p.direction, icosahedronTargets()[static_cast<std::size_t>(o.target)]);
+    }
+    if (s.fit) {
+      p.residual_mg = geometricResidual(s.fit->calibration, o.mean) * 1000.0;
+      sum_sq += p.residual_mg * p.residual_mg;
+    }
+    s.poses.push_back(p);
+  }
+  if (s.fit && !s.poses.empty())
+    s.residual_rms_mg = std::sqrt(sum_sq / static_cast<double>(s.poses.size()));
+}
+
+// The verdict: missing targets first, then the fit's figures, outliers and temperature.
+void Session::judge() {
+  SessionSnapshot& s = snapshot_;
   Verdict& v = s.verdict;
-  const VerdictThresholds& th = options_.verdict;
+  std::string missing;
+  int missing_count = 0;
+  for (int k = 0; k < kTargetCount; ++k) {
+    if (s.target_captured[static_cast<std::size_t>(k)]) continue;
+    missing += (missing.empty() ? "" : ", ") + std::to_string(k + 1);
+    ++missing_count;
+  }
+  std::string missing_line;
+  if (missing_count > 0 && !s.poses.empty()) {
+    missing_line = (missing_count == 1 ? "Target " : "Targets ") + missing +
+                   (missing_count == 1 ? " is" : " are") + " not captured yet";
+    if (s.next_target) missing_line += ": take " + targetName(*s.next_target) + " next";
+    missing_line += ".";
+  }
   if (!s.fit) {
+    if (!missing_line.empty()) v.reasons.push_back(missing_line);
     v.reasons.push_back(s.no_fit_reason);
     if (!s.targets_needed.empty()) {
       std::string need = "Still needed before a fit: ";
@@ -415,52 +407,121 @@ void Session::recompute() {
       }
       v.reasons.push_back(need + ".");
     }
-  } else {
-    FitJudgement judged = judgeFit(*s.fit, s.residual_rms_mg, th);
-    std::vector<std::string>& fails = judged.fails;
-    std::vector<std::string>& passes = judged.passes;
-    if (judged.d_efficiency_failed) {
-      // The D-efficiency failure is the first; say which pose to take and which to retake.
-      std::string& msg = fails.front();
+    return;
+  }
+  PosesVerdict pv =
+      judgePoses(observations_, *s.fit, s.residual_rms_mg, options_.fit, options_.verdict);
+  s.outlier_test = pv.outliers;
+  for (std::size_t i = 0; i < s.poses.size(); ++i) {
+    const PoseCheck& c = pv.outliers.poses[i];
+    PoseReport& p = s.poses[i];
+    p.loo_residual_mg = c.checkable ? c.deleted_residual_g * 1000.0 : NAN;
+    p.t_statistic = c.checkable ? c.t : NAN;
+    p.outlier = c.outlier;
+    p.twin = c.twin;
+  }
+  v = pv.verdict;
+  if (pv.judged.d_efficiency_failed) {
+    // Say which pose to take and which to retake. Poses taken before the first fit were
+    // matched on the uncalibrated direction: now that it is calibrated, name those that
+    // really lie far from their target.
+    std::string far;
+    for (std::size_t i = 0; i < s.poses.size(); ++i) {
+      const PoseReport& p = s.poses[i];
+      if (p.target_angle_deg > options_.target_tolerance_deg) {
+        far += (far.empty() ? "" : ", ") + std::to_string(i + 1) + " (" +
+               format("%.0f°", p.target_angle_deg) + " from " + targetName(p.observation.target) +
+               ")";
+      }
+    }
+    for (std::string& msg : v.reasons) {
+      if (msg.rfind("D-efficiency", 0) != 0) continue;
       msg.pop_back();  // its full stop
       if (s.next_target) msg += "; take " + targetName(*s.next_target) + " next";
-      // Poses taken before the first fit were matched on the uncalibrated direction: now
-      // that it is calibrated, name those that really lie far from their target.
-      std::string far;
-      for (std::size_t i = 0; i < s.poses.size(); ++i) {
-        const PoseReport& p = s.poses[i];
-        if (p.target_angle_deg > options_.target_tolerance_deg) {
-          far += (far.empty() ? "" : ", ") + std::to_string(i + 1) + " (" +
-                 format("%.0f°", p.target_angle_deg) + " from " + targetName(p.observation.target) +
-                 ")";
-        }
-      }
       if (!far.empty()) msg += "; retake the poses far from their target: " + far;
       msg += ".";
     }
-    int outliers = 0;
-    for (std::size_t i = 0; i < s.poses.size(); ++i) {
-      const PoseReport& p = s.poses[i];
-      if (!p.outlier) continue;
-      ++outliers;
-      if (th.reject_outliers) {
-        fails.push_back("Pose " + std::to_string(i + 1) +
-                        (p.observation.target != kFreePose
-                             ? " (" + targetName(p.observation.target) + ")"
-                             : std::string(" (free)")) +
-                        " is an outlier: the other poses predict it " +
-                        format("%.1f mg", std::abs(p.loo_residual_mg)) + " off; retake it.");
-      }
-    }
-    if (outliers == 0) {
-      passes.push_back(n > static_cast<std::size_t>(kParameterCount)
-                           ? std::string("No outlier pose.")
-                           : std::string("Only 9 poses: nothing checks them against each other."));
-    }
-    v.good_enough = fails.empty();
-    v.reasons = v.good_enough ? passes : fails;
   }
-  refreshLive();
+  if (!missing_line.empty()) {
+    if (v.good_enough) v.reasons.clear();  // the passes are not what to read first
+    v.good_enough = false;
+    v.reasons.insert(v.reasons.begin(), missing_line);
+  }
+}
+
+namespace {
+
+std::string poseName(std::span<const Observation> poses, std::size_t i, bool capital) {
+  const int t = poses[i].target;
+  if (t != kFreePose) return std::string(capital ? "Target " : "target ") + std::to_string(t + 1);
+  return std::string(capital ? "Pose " : "pose ") + std::to_string(i + 1);
+}
+
+}  // namespace
+
+double temperatureSpan(std::span<const Observation> poses) {
+  double lo = INFINITY, hi = -INFINITY;
+  int known = 0;
+  for (const Observation& o : poses) {
+    if (!std::isfinite(o.temperature)) continue;
+    lo = std::min(lo, o.temperature), hi = std::max(hi, o.temperature), ++known;
+  }
+  return known >= 2 ? hi - lo : NAN;
+}
+
+PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit,
+                        double residual_rms_mg, const FitOptions& fit_options,
+                        const VerdictThresholds& th) {
+  PosesVerdict out;
+  out.judged = judgeFit(fit, residual_rms_mg, th);
+  out.outliers = checkOutliers(poses, fit, fit_options, th.outliers);
+  out.temperature_span_c = temperatureSpan(poses);
+  std::vector<std::string> fails = out.judged.fails, passes = out.judged.passes;
+  const OutlierReport& test = out.outliers;
+  std::vector<bool> named(poses.size(), false);
+  for (std::size_t i : test.outliers) {
+    if (named[i]) continue;
+    named[i] = true;
+    const PoseCheck& c = test.poses[i];
+    const std::string off = format("%.0f mg", std::abs(c.deleted_residual_g) * 1000.0);
+    std::string line;
+    if (c.twin >= 0) {
+      // The 12 icosahedron poses cannot tell a pose from its opposite: name both.
+      const auto j = static_cast<std::size_t>(c.twin);
+      named[j] = true;
+      line = poseName(poses, i, true) + " or its opposite, " + poseName(poses, j, false) +
+             ", is off by about " + off + ": retake " + poseName(poses, i, false) +
+             "; if they still disagree, retake " + poseName(poses, j, false) + ".";
+    } else {
+      line = poseName(poses, i, true) +
+             (poses[i].target != kFreePose ? " (pose " + std::to_string(i + 1) + ")" : "") +
+             " is an outlier: the other poses predict it " + off + " off (" +
+             format("|t| = %.1f", std::abs(c.t)) + format(" > %.1f", test.critical_t) +
+             "); retake it.";
+    }
+    if (th.reject_outliers)
+      fails.push_back(line);
+    else
+      passes.push_back("Not rejected: " + line);
+  }
+  if (test.tested && test.outliers.empty()) {
+    passes.push_back("No outlier pose (" + format("%.0f %%", th.outliers.family_alpha * 100) +
+                     " false alarms per session).");
+  } else if (!test.tested && fit.dof >= 1) {
+    fails.push_back("Capture " + std::to_string(test.more_poses_needed) + " more pose" +
+                    (test.more_poses_needed == 1 ? "" : "s") + " to check for outliers.");
+  }
+  out.verdict.good_enough = fails.empty();
+  out.verdict.reasons = out.verdict.good_enough ? passes : fails;
+  for (std::size_t i : test.outliers) out.verdict.outliers.push_back(i);
+  std::sort(out.verdict.outliers.begin(), out.verdict.outliers.end());
+  if (out.temperature_span_c > th.max_temperature_span_c) {
+    out.verdict.reasons.push_back(
+        "Warning: the temperature changed by " + format("%.1f °C", out.temperature_span_c) +
+        " over the poses (more than " + format("%.1f °C", th.max_temperature_span_c) +
+        "); the model has no temperature term, so calibrate at a steady temperature.");
+  }
+  return out;
 }
 
 FitJudgement judgeFit(const FitResult& f, double residual_rms_mg, const VerdictThresholds& th) {
@@ -478,9 +539,11 @@ FitJudgement judgeFit(const FitResult& f, double residual_rms_mg, const VerdictT
   const std::string rms = format("%.2f mg", residual_rms_mg);
   if (f.dof <= 0) {
     // As many poses as parameters: the fit passes through every pose, whatever their errors.
-    j.fails.push_back("No residual to check the fit against: " + std::to_string(kParameterCount) +
-                      " poses for " + std::to_string(kParameterCount) +
-                      " parameters fit exactly; capture at least one more pose.");
+    const int free = static_cast<int>(std::count(f.held.begin(), f.held.end(), false));
+    j.fails.push_back("No residual to check the fit against: " + std::to_string(f.observations) +
+                      " poses for " + std::to_string(free) + " parameters fit exactly; capture " +
+                      std::to_string(1 - f.dof) + " more pose" + (f.dof == 0 ? "" : "s") +
+                      " to check for outliers.");
   } else if (!(residual_rms_mg <= th.max_residual_rms_mg)) {
     j.fails.push_back("Residual RMS " + rms + " is over " +
                       format("%.1f mg", th.max_residual_rms_mg) +
@@ -501,6 +564,14 @@ FitJudgement judgeFit(const FitResult& f, double residual_rms_mg, const VerdictT
                                    : format("%.4f", se) + " (limit " + format("%.4f", limit)) +
                         "): take more poses or hold each longer.");
     }
+  }
+  bool cross_held = false;
+  for (int k : {1, 2, 4}) cross_held = cross_held || f.held[k];
+  if (cross_held) {
+    std::string names;
+    for (const std::string& n : heldNames(f.held)) names += (names.empty() ? "" : ", ") + n;
+    j.fails.push_back("Cross-axis terms not calibrated (" + names +
+                      " held at 0): add tilted poses (the icosahedron targets).");
   }
   if (worst_scale <= th.max_scale_stderr && worst_offset <= th.max_offset_stderr_g) {
     j.passes.push_back("Largest standard errors " + format("%.4f", worst_scale) + " (S) and " +

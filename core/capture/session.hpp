@@ -19,6 +19,7 @@
 #include "core/model/design.hpp"
 #include "core/model/fit.hpp"
 #include "core/model/observation.hpp"
+#include "core/model/outliers.hpp"
 #include "core/model/result.hpp"
 
 namespace icocal {
@@ -42,6 +43,10 @@ struct VerdictThresholds {
   double max_scale_stderr = 0.002;     ///< standard error of each S entry (0.2 %)
   double max_offset_stderr_g = 0.002;  ///< standard error of each offset (2 mg)
   bool reject_outliers = true;         ///< an outlier pose makes the verdict "not yet"
+  /// A session whose poses span more than this in temperature gets a warning: the model has
+  /// no temperature term, and MEMS offsets drift by about 0.5–1 mg/°C (°C).
+  double max_temperature_span_c = 2.0;
+  OutlierOptions outliers;  ///< the outlier test (1 % false alarms per session)
 };
 
 /// The figures of a fit judged against the thresholds: each failed figure with what to do,
@@ -52,7 +57,8 @@ struct FitJudgement {
   bool d_efficiency_failed = false;
 };
 
-/// Judges D-efficiency, the residual RMS over the poses (mg) and every standard error.
+/// Judges D-efficiency, the residual RMS over the poses (mg), every standard error, and
+/// whether parameters were held ("cross-axis terms not calibrated: add tilted poses").
 FitJudgement judgeFit(const FitResult& fit, double residual_rms_mg,
                       const VerdictThresholds& thresholds);
 
@@ -65,23 +71,28 @@ struct SessionOptions {
   /// The same before the first fit, on the uncalibrated direction: datasheet offsets and
   /// sensitivities alone can tilt it by up to ~20° (°).
   double uncalibrated_tolerance_deg = 25.0;
-  /// A pose is an outlier when its leave-one-out residual (how far the fit of the other
-  /// poses misses it) exceeds max(outlier_floor_mg, outlier_factor × the RMS residual of
-  /// the other poses under that same fit): it disagrees with the others by much more than
-  /// they scatter among themselves. Found one at a time, worst first; flagged poses are
-  /// left out of the other poses' leave-one-out fits.
-  double outlier_factor = 4.0;
-  double outlier_floor_mg = 5.0;
-  FitOptions fit;  ///< geometric (from the closed form) by default
+  /// Geometric (from the closed form) by default, with the documented per-pose model error
+  /// of a MEMS part (kDefaultPoseModelErrorG) unless the device profile gives its own.
+  FitOptions fit = [] {
+    FitOptions f;
+    f.pose_model_error_g = kDefaultPoseModelErrorG;
+    return f;
+  }();
+  /// The outlier test (verdict.outliers) flags a pose whose externally studentised deleted
+  /// residual exceeds the Bonferroni t quantile: docs/core.md, "Judging a fit".
   VerdictThresholds verdict;
 };
 
 /// One captured pose as the GUI lists it.
 struct PoseReport {
   Observation observation;
-  double residual_mg = NAN;        ///< |A| − 1 under the current fit (mg), NaN without a fit
-  double loo_residual_mg = NAN;    ///< |A| − 1 under a fit of the other poses (mg), NaN if none
-  bool outlier = false;            ///< leave-one-out residual too large (see SessionOptions)
+  double residual_mg = NAN;  ///< |A| − 1 under the current fit (mg), NaN without a fit
+  /// How far a fit of the other poses misses it (mg): the deleted residual r/(1 − h), NaN
+  /// when the others do not predict it (too few poses).
+  double loo_residual_mg = NAN;
+  double t_statistic = NAN;        ///< its externally studentised deleted residual
+  bool outlier = false;            ///< flagged by the outlier test (see VerdictThresholds)
+  int twin = -1;                   ///< a pose it cannot be told from (its opposite), or −1
   double target_angle_deg = NAN;   ///< angle of its (calibrated) direction to its target
   Vec3 direction = Vec3::UnitZ();  ///< calibrated unit direction (uncalibrated before a fit)
 };
@@ -90,8 +101,28 @@ struct PoseReport {
 struct Verdict {
   bool good_enough = false;
   /// When not good enough: what fails and what to do. When good: the figures that passed.
+  /// Warnings (a temperature span) come last either way.
   std::vector<std::string> reasons;
+  /// Indices of the poses the outlier test flagged, in pose order (0-based; shown 1-based).
+  std::vector<std::size_t> outliers;
 };
+
+/// Largest minus smallest pose temperature (°C); NaN when fewer than two are known.
+double temperatureSpan(std::span<const Observation> poses);
+
+/// The verdict on a fit and the poses it was fitted to, the same for `icocal calibrate`,
+/// `icocal fit` and the app: judgeFit's figures, the outlier test, the temperature span.
+/// Poses are named by their target when they have one ("target 5"), else by number
+/// ("pose 3"). `fit` is fitCalibration(poses, fit_options) (all poses finite).
+struct PosesVerdict {
+  Verdict verdict;
+  OutlierReport outliers;
+  double temperature_span_c = NAN;
+  FitJudgement judged;  ///< before the outlier and temperature lines were added
+};
+PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit,
+                        double residual_rms_mg, const FitOptions& fit_options,
+                        const VerdictThresholds& thresholds);
 
 /// Counters of samples seen by the session.
 struct SampleCounters {
@@ -117,6 +148,8 @@ struct SessionSnapshot {
   std::optional<int> next_target;       ///< the target to take next (nullopt: all taken)
   Vec3 next_direction = Vec3::UnitZ();  ///< where to go next (a free direction when all taken)
   Verdict verdict;
+  OutlierReport outlier_test;       ///< the test behind the poses' outlier flags
+  double temperature_span_c = NAN;  ///< over the captured poses (°C)
 
   // Live.
   StillnessStatus stillness;     ///< state, progress 0–1, window mean and SD
@@ -179,8 +212,13 @@ class Session {
   const StillnessDetector& detector() const { return detector_; }
 
  private:
+  // recompute() does these in order: what the poses identify and the fit, which targets are
+  // still needed, each pose's figures and outlier flag, and the verdict.
   void recompute();
-  void leaveOneOut(std::vector<PoseReport>& poses) const;
+  void fitPoses(std::span<const Vec3> means);
+  void findTargetsNeeded(std::span<const Vec3> means);
+  void reportPoses();
+  void judge();
   void refreshLive();
   Status record(JournalOp op, const Observation* observation, int target);
   Result<std::size_t> capture(Observation observation);

@@ -107,18 +107,38 @@ TEST(Session, NinePosesFitExactlyAndAreNotJudgedGoodEnough) {
   TourOptions options;
   options.order = {0, 1, 2, 3, 4, 5, 6, 7, 8};
   SimulatedTour tour(sensor, options);
-  Session session(identityOf(sensor));
+  SessionOptions all_nine;
+  all_nine.fit.held = kFitAll;
+  Session session(identityOf(sensor), all_nine);
   ASSERT_EQ(play(session, tour), 9);
   const SessionSnapshot& snap = session.snapshot();
-  ASSERT_TRUE(snap.fit.has_value());
+  ASSERT_TRUE(snap.fit.has_value()) << snap.no_fit_reason;
   EXPECT_EQ(snap.fit->dof, 0);
   EXPECT_LT(snap.residual_rms_mg, 1e-3);
   EXPECT_FALSE(snap.verdict.good_enough);
+  EXPECT_FALSE(snap.outlier_test.tested);
   bool asks_for_a_pose = false;
   for (const std::string& r : snap.verdict.reasons)
     asks_for_a_pose =
-        asks_for_a_pose || r.find("capture at least one more pose") != std::string::npos;
+        asks_for_a_pose || r.find("capture 1 more pose to check for outliers") != std::string::npos;
   EXPECT_TRUE(asks_for_a_pose);
+  // Left to choose, the session sees that these nine hardly determine one cross-axis term
+  // (the first nine targets of Table 2 are rank 8 when held exactly) and holds it.
+  SimulatedTour again(sensor, options);
+  Session chosen(identityOf(sensor));
+  ASSERT_EQ(play(chosen, again), 9);
+  const SessionSnapshot& sub = chosen.snapshot();
+  ASSERT_TRUE(sub.fit.has_value()) << sub.no_fit_reason;
+  EXPECT_EQ(sub.fit->model, "symmetric-9-held-1");
+  EXPECT_FALSE(sub.verdict.good_enough);
+  ASSERT_FALSE(sub.verdict.reasons.empty());
+  EXPECT_NE(sub.verdict.reasons[0].find("Targets 10, 11, 12 are not captured yet"),
+            std::string::npos)
+      << sub.verdict.reasons[0];
+  bool not_calibrated = false;
+  for (const std::string& r : sub.verdict.reasons)
+    not_calibrated = not_calibrated || r.find("Cross-axis terms not calibrated") == 0;
+  EXPECT_TRUE(not_calibrated);
 }
 
 TEST(Session, ATargetIsCapturedOnceUntilRetakenAndUndoAndClearWork) {
