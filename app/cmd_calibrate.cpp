@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "app/commands.hpp"
+#include "app/verdict_options.hpp"
 #include "core/capture/stillness.hpp"
 #include "core/files/calibration_file.hpp"
 #include "core/files/fit_json.hpp"
@@ -32,6 +33,7 @@ struct CalibrateArgs {
   std::string method = "geometric";
   bool json = false;
   std::string out;
+  VerdictArgs verdict;
 };
 
 void printReport(const CalibrateArgs& args, const RecordingReader& reader, const InputUnits& units,
@@ -74,8 +76,12 @@ void printReport(const CalibrateArgs& args, const RecordingReader& reader, const
   const Params& se = fit->standard_errors;
   std::printf("\nCalibration A = S (V + O), %s fit of %zu poses (%d iterations)\n",
               std::string(toString(fit->method)).c_str(), fit->observations, fit->iterations);
-  for (int i = 0; i < 6; ++i)
-    std::printf("  %-3s = %10.6f ± %.6f\n", kParameterNames[i], p(i), se(i));
+  for (int i = 0; i < 6; ++i) {
+    if (fit->held[i])
+      std::printf("  %-3s = %10.6f   held (not calibrated)\n", kParameterNames[i], p(i));
+    else
+      std::printf("  %-3s = %10.6f ± %.6f\n", kParameterNames[i], p(i), se(i));
+  }
   for (int i = 6; i < 9; ++i)
     std::printf("  %-3s = %9.3f ± %.3f mg\n", kParameterNames[i], 1000 * p(i), 1000 * se(i));
   std::printf("  D-efficiency (posterior)  %.2f %%\n", 100 * fit->design.d_efficiency);
@@ -167,6 +173,11 @@ int runCalibrate(const CalibrateArgs& args) {
   const std::size_t malformed = reader->malformedCount();
   FitOptions fit_options;
   fit_options.method = *method;
+  auto gravity = applyVerdictOptions(args.verdict, fit_options);
+  if (!gravity) {
+    std::fprintf(stderr, "icocal calibrate: %s\n", gravity.error().message.c_str());
+    return 2;
+  }
   auto fit = fitCalibration(found.windows, fit_options);
   std::string error = fit ? std::string() : fit.error().message;
   // Still poses read about 1 g. Far from it, the units are wrong, not the sensor.
@@ -185,9 +196,18 @@ int runCalibrate(const CalibrateArgs& args) {
     if (!fit) error = hint + " " + error;
   }
   const FitResult* result = fit ? &fit.value() : nullptr;
+  PosesVerdict verdict;
+  if (result) {
+    verdict = judgePoses(found.windows, *result, 1000.0 * std::sqrt(result->mse_after_g2),
+                         fit_options, VerdictThresholds{});
+  } else {
+    verdict.verdict.reasons.push_back(error);
+    verdict.temperature_span_c = temperatureSpan(found.windows);
+  }
 
   if (args.json) {
     nlohmann::json j = result ? fitResultToJson(*result) : nlohmann::json::object();
+    addVerdictJson(j, verdict, *gravity);
     if (!result) j["error"] = error;
     if (!hint.empty()) j["hint"] = hint;
     j["windows"] = found.windows.size();
@@ -207,6 +227,7 @@ int runCalibrate(const CalibrateArgs& args) {
   } else {
     printReport(args, *reader, units, units_note, found, malformed, result, error);
     if (result && !hint.empty()) std::printf("\nwarning: %s\n", hint.c_str());
+    if (result) printVerdict(*result, verdict, *gravity);
   }
   if (!result) {
     if (!args.json) std::fprintf(stderr, "icocal calibrate: cannot calibrate: %s\n", error.c_str());
@@ -222,6 +243,7 @@ int runCalibrate(const CalibrateArgs& args) {
     sensor.rate_hz =
         span > 0 && found.accepted > 1 ? static_cast<double>(found.accepted - 1) / span : 0.0;
     auto file = makeCalibrationFile(sensor, *result, found.windows);
+    if (file) file->gravity = *gravity;
     if (!file) {
       std::fprintf(stderr, "icocal calibrate: %s\n", file.error().message.c_str());
       return 1;
@@ -263,6 +285,7 @@ void addCalibrateCommand(CLI::App& cli, Run& run) {
   cmd->add_option("--method", args->method, "geometric (default), closed or recursive");
   cmd->add_flag("--json", args->json, "Print JSON");
   cmd->add_option("--out,-o", args->out, "Write the calibration file (*.icocal.json)");
+  addVerdictOptions(cmd, args->verdict);
   cmd->callback([&run, args] { run = [args] { return runCalibrate(*args); }; });
 }
 

@@ -9,6 +9,7 @@
 #include "app/commands.hpp"
 
 #include "core/files/autocal_run.hpp"
+#include "app/verdict_options.hpp"
 #include "core/files/fit_json.hpp"
 #include "core/files/recording.hpp"
 #include "core/model/fit.hpp"
@@ -23,6 +24,7 @@ struct FitArgs {
   bool json = false;
   bool temperature = false;  ///< fit A = S (V + O + K (T − T0)) to window means
   std::string columns;       ///< X,Y,Z[,T] column names when the header differs
+  VerdictArgs verdict;
 };
 
 // --- `fit --temperature`: a table of window means (GGIR's spheredata, actipy's, or ours) -----
@@ -187,8 +189,12 @@ void printFit(const FitResult& fit, double fallback_sigma_g) {
     for (int k = 0; k < 3; ++k) std::printf(" %10.6f", fit.calibration.S(i, k));
     std::printf("\n");
   }
-  for (int i = 0; i < 6; ++i)
-    std::printf("  %-3s = %10.6f ± %.6f\n", kParameterNames[i], p(i), se(i));
+  for (int i = 0; i < 6; ++i) {
+    if (fit.held[i])
+      std::printf("  %-3s = %10.6f   held (not calibrated)\n", kParameterNames[i], p(i));
+    else
+      std::printf("  %-3s = %10.6f ± %.6f\n", kParameterNames[i], p(i), se(i));
+  }
   std::printf("\nO (mg)\n");
   for (int i = 6; i < 9; ++i)
     std::printf("  %-3s = %9.3f ± %.3f mg\n", kParameterNames[i], 1000 * p(i), 1000 * se(i));
@@ -244,6 +250,11 @@ int runFit(const FitArgs& args) {
 
   FitOptions options;
   options.method = *method;
+  auto gravity = applyVerdictOptions(args.verdict, options);
+  if (!gravity) {
+    std::fprintf(stderr, "icocal fit: %s\n", gravity.error().message.c_str());
+    return 2;
+  }
   auto fit = fitCalibration(poses, options);
   if (!fit) {
     std::fprintf(stderr, "icocal fit: cannot calibrate from %s: %s\n", args.input.c_str(),
@@ -251,10 +262,18 @@ int runFit(const FitArgs& args) {
     return 1;
   }
   fit->rejected += reader->malformedCount();
+  std::vector<Observation> usable;
+  for (const Observation& o : poses)
+    if (o.mean.allFinite()) usable.push_back(o);
+  const PosesVerdict verdict =
+      judgePoses(usable, *fit, 1000.0 * std::sqrt(fit->mse_after_g2), options, VerdictThresholds{});
   if (args.json) {
-    std::printf("%s\n", fitResultToJson(*fit).dump(2).c_str());
+    nlohmann::json j = fitResultToJson(*fit);
+    addVerdictJson(j, verdict, *gravity);
+    std::printf("%s\n", j.dump(2).c_str());
   } else {
     printFit(*fit, options.fallback_sigma_g);
+    printVerdict(*fit, verdict, *gravity);
   }
   return 0;
 }
@@ -276,6 +295,7 @@ void addFitCommand(CLI::App& cli, Run& run) {
   cmd->add_option(
       "--columns", args->columns,
       "Column names X,Y,Z[,T] when the header differs (e.g. meanx,meany,meanz,temperature)");
+  addVerdictOptions(cmd, args->verdict);
   cmd->callback([&run, args] { run = [args] { return runFit(*args); }; });
 }
 

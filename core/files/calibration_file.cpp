@@ -243,9 +243,37 @@ CalibrationFile fromJsonOrThrow(const Json& doc) {
     throw FieldError{"units.calibrated", "is not \"g\"; version 1 calibrates to g"};
 
   const std::string model = text(member(doc, "", "model"), "model");
-  if (model != kCalibrationModel)
-    throw FieldError{"model", "is \"" + model + "\"; icocal knows only \"" +
-                                  std::string(kCalibrationModel) + "\""};
+  HeldParameters held{};
+  {
+    const Json& list = requireArray(member(doc, "", "held"), "held", -1);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string name = text(list[i], index("held", i));
+      const auto* at = std::find_if(std::begin(kParameterNames), std::end(kParameterNames),
+                                    [&](const char* p) { return name == p; });
+      if (at == std::end(kParameterNames))
+        throw FieldError{index("held", i), "is \"" + name + "\"; not a parameter name"};
+      held[static_cast<std::size_t>(at - std::begin(kParameterNames))] = true;
+    }
+  }
+  if (model != modelName(held))
+    throw FieldError{"model", "is \"" + model + "\" but the held parameters make it \"" +
+                                  modelName(held) +
+                                  "\"; icocal knows symmetric-9 and offset-scale-6"};
+  f.fit.held = held;
+  f.fit.model = model;
+  {
+    const Json& gj = requireObject(member(doc, "", "gravity"), "gravity");
+    f.gravity.g_m_s2 = finiteNumber(member(gj, "gravity", "m_s2"), "gravity.m_s2");
+    if (!checkGravity(f.gravity.g_m_s2))
+      throw FieldError{"gravity.m_s2",
+                       "is not a value of gravity on the Earth; expected 9.76–9.84 m/s²"};
+    f.gravity.source = text(member(gj, "gravity", "source"), "gravity.source");
+    const Json& set = member(gj, "gravity", "set");
+    if (!set.is_boolean())
+      throw FieldError{"gravity.set", "is " + typeName(set) + "; expected true or false"};
+    f.gravity.set = set.get<bool>();
+    text(member(gj, "gravity", "note"), "gravity.note");
+  }
   const Json& names = requireArray(member(doc, "", "parameters"), "parameters", kParameterCount);
   for (std::size_t i = 0; i < std::size_t(kParameterCount); ++i)
     if (text(names[i], index("parameters", i)) != kParameterNames[i])
@@ -427,7 +455,14 @@ nlohmann::ordered_json calibrationFileToJson(const CalibrationFile& f) {
                   {"range_g", std::isfinite(f.sensor.input.range_g) ? Json(f.sensor.input.range_g)
                                                                     : Json(nullptr)},
                   {"calibrated", "g"}};
-  doc["model"] = kCalibrationModel;
+  doc["model"] = fit.model;
+  doc["held"] = heldNames(fit.held);
+  doc["gravity"] = {{"m_s2", f.gravity.g_m_s2},
+                    {"source", f.gravity.source},
+                    {"set", f.gravity.set},
+                    {"note",
+                     "calibrated output is in units of this local g; multiply by m_s2 "
+                     "for m/s²"}};
   doc["parameters"] = Json::array();
   for (const char* name : kParameterNames) doc["parameters"].push_back(name);
   doc["S"] = matrixToJson<3>(fit.calibration.S);

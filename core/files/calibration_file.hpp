@@ -17,6 +17,7 @@
 #include "core/capture/sample.hpp"
 #include "core/capture/sensor.hpp"
 #include "core/model/fit.hpp"
+#include "core/model/gravity.hpp"
 #include "core/model/observation.hpp"
 #include "core/model/result.hpp"
 
@@ -26,7 +27,9 @@ namespace icocal {
 inline constexpr const char* kCalibrationFileFormat = "icocal-calibration";
 /// The file version this code writes and reads.
 inline constexpr int kCalibrationFileVersion = 1;
-/// Value of the "model" key: A = S (V + O) with S symmetric (model.hpp).
+/// Value of the "model" key with nothing held: A = S (V + O) with S symmetric (model.hpp).
+/// With parameters held at their prior the key is fit.model ("offset-scale-6", …) and "held"
+/// lists them.
 inline constexpr const char* kCalibrationModel = "symmetric-9";
 /// Usual file name ending.
 inline constexpr const char* kCalibrationFileExtension = ".icocal.json";
@@ -66,6 +69,9 @@ struct CalibrationFile {
   /// with the reasons in "failed_reasons". Apply refuses such a file unless forced.
   bool failed = false;
   std::vector<std::string> failed_reasons;
+  /// The local gravity the calibration was made under: calibrated output is in units of it
+  /// (|A| = 1 local g); multiply by gravity.g_m_s2 for m/s².
+  GravitySetting gravity;
 
   /// The calibration A = S (V + O).
   const Calibration& calibration() const { return fit.calibration; }

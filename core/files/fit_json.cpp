@@ -1,5 +1,7 @@
 #include "core/files/fit_json.hpp"
 
+#include <cmath>
+
 namespace icocal {
 
 nlohmann::json toJson(const Mat3& m) {
@@ -25,6 +27,8 @@ nlohmann::json fitResultToJson(const FitResult& fit) {
   j["error_before_mg"] = fit.error_before_mg;
   j["error_after_mg"] = fit.error_after_mg;
   j["method"] = std::string(toString(fit.method));
+  j["model"] = fit.model;
+  j["held"] = heldNames(fit.held);
   j["iterations"] = fit.iterations;
   j["observations"] = fit.observations;
   j["rejected"] = fit.rejected;
@@ -37,6 +41,19 @@ nlohmann::json fitResultToJson(const FitResult& fit) {
   j["noise_from_residuals"] = fit.noise_from_residuals;
   j["warnings"] = fit.warnings;
   return j;
+}
+
+void addVerdictJson(nlohmann::json& j, const PosesVerdict& v, const GravitySetting& gravity) {
+  std::vector<std::size_t> outliers;
+  for (std::size_t i : v.verdict.outliers) outliers.push_back(i + 1);
+  j["verdict"] = {{"good_enough", v.verdict.good_enough},
+                  {"reasons", v.verdict.reasons},
+                  {"outliers", outliers}};
+  j["gravity_m_s2"] = gravity.g_m_s2;
+  j["gravity_source"] = gravity.source;
+  j["temperature_span_c"] = std::isfinite(v.temperature_span_c)
+                                ? nlohmann::json(v.temperature_span_c)
+                                : nlohmann::json(nullptr);
 }
 
 }  // namespace icocal

@@ -1,0 +1,71 @@
+#include "app/verdict_options.hpp"
+
+#include <cstdio>
+
+namespace icocal::cli {
+
+void addVerdictOptions(CLI::App* cmd, VerdictArgs& a) {
+  cmd->add_option("--model", a.model,
+                  "auto (default: hold the cross-axis terms the poses cannot determine), "
+                  "symmetric-9 or offset-scale-6 (GGIR's and actipy's model)");
+  cmd->add_option("--gravity", a.gravity_m_s2,
+                  "Local gravity in m/s², recorded in the calibration file");
+  cmd->add_option("--latitude", a.latitude_deg,
+                  "Latitude in degrees (north positive): local gravity from WGS-84");
+  cmd->add_option("--altitude", a.altitude_m,
+                  "Altitude in metres with --latitude (free-air correction; default 0)");
+  cmd->add_option("--pose-error", a.pose_error_mg,
+                  "Per-pose model error of the sensor, mg (default 2: a MEMS part)");
+}
+
+Result<GravitySetting> applyVerdictOptions(const VerdictArgs& a, FitOptions& fit) {
+  if (a.model == "auto") {
+    fit.held.reset();
+  } else if (auto held = heldForModel(a.model)) {
+    fit.held = *held;
+  } else {
+    return Error{"--model must be auto, symmetric-9 or offset-scale-6 (not '" + a.model + "')"};
+  }
+  if (!(a.pose_error_mg >= 0.0 && a.pose_error_mg <= 100.0))
+    return Error{"--pose-error must be 0–100 mg (a MEMS part: 1–3)"};
+  fit.pose_model_error_g = a.pose_error_mg / 1000.0;
+  GravitySetting g;
+  const bool given = std::isfinite(a.gravity_m_s2), located = std::isfinite(a.latitude_deg);
+  if (given && located) return Error{"give --gravity or --latitude, not both"};
+  if (given) {
+    auto ok = checkGravity(a.gravity_m_s2);
+    if (!ok) return Error{"--gravity: " + ok.error().message};
+    g.g_m_s2 = a.gravity_m_s2;
+    g.source = "given (--gravity)";
+    g.set = true;
+  } else if (located) {
+    auto local = localGravity(a.latitude_deg, a.altitude_m);
+    if (!local) return Error{"--latitude/--altitude: " + local.error().message};
+    g.g_m_s2 = *local;
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "WGS-84 normal gravity at latitude %.4f°, altitude %.0f m",
+                  a.latitude_deg, a.altitude_m);
+    g.source = buf;
+    g.set = true;
+  } else if (a.altitude_m != 0.0) {
+    return Error{"--altitude needs --latitude"};
+  }
+  return g;
+}
+
+void printVerdict(const FitResult& fit, const PosesVerdict& v, const GravitySetting& g) {
+  std::printf("\nModel: %s", fit.model.c_str());
+  if (fit.held != kFitAll) {
+    std::string names;
+    for (const std::string& n : heldNames(fit.held)) names += (names.empty() ? "" : ", ") + n;
+    std::printf(" (%s held at 0: not calibrated)", names.c_str());
+  }
+  std::printf("\nLocal gravity: %.5f m/s², %s; calibrated output is in units of local g\n",
+              g.g_m_s2, g.source.c_str());
+  if (std::isfinite(v.temperature_span_c))
+    std::printf("Temperature span: %.1f °C over the poses\n", v.temperature_span_c);
+  std::printf("\nVerdict: %s\n", v.verdict.good_enough ? "good enough" : "not yet");
+  for (const std::string& r : v.verdict.reasons) std::printf("  - %s\n", r.c_str());
+}
+
+}  // namespace icocal::cli

@@ -1,0 +1,432 @@
+// The statistics behind the verdict (issue 10): identifiable sub-models, the outlier test
+// (false alarms, power, the antipodal pairs), local gravity. Monte Carlo tests are seeded and
+// draw pose means directly (white noise of the mean plus a per-pose model error), so each runs
+// in well under a second in release.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numbers>
+#include <random>
+
+#include <Eigen/Dense>
+
+#include "core/capture/stillness.hpp"
+#include "core/model/fit.hpp"
+#include "core/model/gravity.hpp"
+#include "core/model/outliers.hpp"
+
+namespace icocal {
+namespace {
+
+Calibration adxlTruth() {
+  Calibration c;
+  c.S << 1.04, 0.008, -0.006,  //
+      0.008, 0.97, 0.009,      //
+      -0.006, 0.009, 1.02;
+  c.O << 0.12, -0.09, 0.21;
+  return c;
+}
+
+/// A session of realistic poses: each hold 2 s at 100 Hz of 4 mg white noise per axis (its
+/// mean has 0.28 mg of noise, and says so in its covariance) plus a per-pose model error of
+/// `model_error_g` per axis (not in the covariance: no hold length averages it away).
+struct PoseMaker {
+  Calibration truth = adxlTruth();
+  double white_g = 0.004;
+  std::size_t samples = 200;
+  double model_error_g = 0.002;
+  double tilt = 0.03;  // a hand misses the target by ~2°
+
+  Observation pose(const Vec3& target, std::mt19937_64& rng, double bias_g = 0.0) const {
+    std::normal_distribution<double> n(0.0, 1.0);
+    const Vec3 a = (target + tilt * Vec3(n(rng), n(rng), n(rng))).normalized();
+    Observation o;
+    const double se = white_g / std::sqrt(static_cast<double>(samples));
+    // A bias along gravity: the pose reads bias_g too much (a knock, a tilt during the hold).
+    o.mean = truth.S.inverse() * (a * (1.0 + bias_g)) - truth.O +
+             se * Vec3(n(rng), n(rng), n(rng)) + model_error_g * Vec3(n(rng), n(rng), n(rng));
+    o.covariance = Mat3::Identity() * se * se;
+    o.samples = samples;
+    return o;
+  }
+};
+
+FitOptions realisticOptions() {
+  FitOptions o;
+  o.pose_model_error_g = 0.002;  // the documented MEMS default
+  return o;
+}
+
+std::vector<int> tour(int poses) {
+  std::vector<int> t;
+  for (int k = 0; k < poses; ++k) t.push_back(k % kTargetCount);
+  return t;
+}
+
+// --- Sub-models -------------------------------------------------------------------------
+
+std::vector<Vec3> sixPositions(std::mt19937_64& rng, double max_tilt_deg) {
+  // Each axis up and down, twice, each within max_tilt_deg of the axis.
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> d;
+  for (int rep = 0; rep < 2; ++rep) {
+    for (int axis = 0; axis < 3; ++axis) {
+      for (double sign : {1.0, -1.0}) {
+        Vec3 a = Vec3::Zero();
+        a(axis) = sign;
+        const double tilt = u(rng) * max_tilt_deg * std::numbers::pi / 180.0;
+        const double phi = u(rng) * 2 * std::numbers::pi;
+        Vec3 p = Vec3::Zero();
+        p((axis + 1) % 3) = std::cos(phi);
+        p((axis + 2) % 3) = std::sin(phi);
+        d.push_back((std::cos(tilt) * a + std::sin(tilt) * p).normalized());
+      }
+    }
+  }
+  return d;
+}
+
+TEST(SubModel, TheIcosahedronIdentifiesAllNine) {
+  const auto& ico = icosahedronTargets();
+  auto held = identifiableSubModel(ico);
+  ASSERT_TRUE(held.ok()) << held.error().message;
+  EXPECT_EQ(*held, kFitAll);
+  // Its variance inflation is 1 for every parameter (by the definition of the reference).
+  const Params vif = varianceInflation(ico);
+  EXPECT_LT((vif - Params::Ones()).cwiseAbs().maxCoeff(), 1e-9) << vif.transpose();
+}
+
+TEST(SubModel, SixPositionsWithinFiveDegreesHoldTheCrossAxisTerms) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::vector<Vec3> d = sixPositions(rng, 5.0);
+    auto held = identifiableSubModel(d);
+    ASSERT_TRUE(held.ok()) << held.error().message;
+    EXPECT_EQ(*held, kHoldCrossAxis) << trial;
+    EXPECT_EQ(modelName(*held), "offset-scale-6");
+  }
+  // Exactly on the axes: the same, not a refusal.
+  std::vector<Vec3> axes;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double s : {1.0, -1.0}) axes.push_back(s * Vec3::Unit(axis));
+  auto held = identifiableSubModel(axes);
+  ASSERT_TRUE(held.ok()) << held.error().message;
+  EXPECT_EQ(*held, kHoldCrossAxis);
+}
+
+TEST(SubModel, OnlyOffsetsAndScalesUnidentifiedAreRefused) {
+  // ±x, ±y and +z, twice, but never −z: Oz and Szz cannot be told apart (z reads 0 or 1).
+  std::vector<Vec3> no_down;
+  for (int rep = 0; rep < 2; ++rep)
+    for (const Vec3& d : {Vec3(Vec3::UnitX()), Vec3(-Vec3::UnitX()), Vec3(Vec3::UnitY()),
+                          Vec3(-Vec3::UnitY()), Vec3(Vec3::UnitZ())})
+      no_down.push_back(d);
+  auto held = identifiableSubModel(no_down);
+  ASSERT_FALSE(held.ok());
+  EXPECT_NE(held.error().message.find("Oz"), std::string::npos) << held.error().message;
+  EXPECT_NE(held.error().message.find("Szz"), std::string::npos) << held.error().message;
+  // All poses in one plane: Oz and Szz are not identified at all.
+  std::vector<Vec3> plane;
+  for (int k = 0; k < 12; ++k) plane.push_back(Vec3(std::cos(0.5 * k), std::sin(0.5 * k), 0.0));
+  EXPECT_FALSE(identifiableSubModel(plane).ok());
+  // A design that leaves one cross-axis term poorly determined holds only that one: the first
+  // nine targets of Table 2 are rank 8.
+  std::vector<Vec3> nine(icosahedronTargets().begin(), icosahedronTargets().begin() + 9);
+  auto some = identifiableSubModel(nine);
+  ASSERT_TRUE(some.ok()) << some.error().message;
+  EXPECT_EQ(heldNames(*some).size(), 1u);
+  EXPECT_EQ(modelName(*some), "symmetric-9-held-1");
+}
+
+TEST(SubModel, ASixPositionRecordingCalibratesOffsetsAndScalesWithin3SE) {
+  // Issue 10: each axis twice, tilts under 5°, a realistic sensor. The fit holds the three
+  // cross-axis terms, says so, and recovers offsets and scales within 3 standard errors.
+  std::mt19937_64 rng(23);
+  PoseMaker maker;
+  Calibration truth = adxlTruth();
+  truth.S = Mat3(adxlTruth().S.diagonal().asDiagonal());  // what 6 parameters can represent
+  maker.truth = truth;
+  maker.tilt = 0.0;
+  int within = 0, total = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<Observation> obs;
+    for (const Vec3& d : sixPositions(rng, 5.0)) obs.push_back(maker.pose(d, rng));
+    auto fit = fitCalibration(obs, realisticOptions());
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    EXPECT_EQ(fit->model, "offset-scale-6");
+    EXPECT_EQ(heldNames(fit->held), (std::vector<std::string>{"Sxy", "Sxz", "Syz"}));
+    EXPECT_EQ(fit->dof, 12 - 6);
+    const Params p = fit->calibration.toParams(), t = truth.toParams();
+    for (int k : {0, 3, 5, 6, 7, 8}) {
+      ASSERT_GT(fit->standard_errors(k), 0.0);
+      ++total;
+      within += std::abs(p(k) - t(k)) < 3.0 * fit->standard_errors(k);
+    }
+    for (int k : {1, 2, 4}) {
+      EXPECT_EQ(p(k), 0.0) << kParameterNames[k];
+      EXPECT_EQ(fit->standard_errors(k), 0.0) << kParameterNames[k];
+    }
+    ASSERT_FALSE(fit->warnings.empty());
+    EXPECT_NE(fit->warnings.back().find("Cross-axis terms not calibrated"), std::string::npos);
+  }
+  // 3 SE covers 99.7 % of a normal estimate; allow for 6 dof in the scale.
+  EXPECT_GE(within, total * 97 / 100) << within << " of " << total;
+}
+
+TEST(SubModel, TheFullModelIsRefusedOnSixPositionsWhenAskedFor) {
+  std::mt19937_64 rng(3);
+  PoseMaker maker;
+  maker.tilt = 0.0;
+  std::vector<Observation> obs;
+  for (const Vec3& d : sixPositions(rng, 0.0)) obs.push_back(maker.pose(d, rng));
+  FitOptions o = realisticOptions();
+  o.held = kFitAll;
+  auto fit = fitCalibration(obs, o);
+  ASSERT_FALSE(fit.ok());
+  EXPECT_NE(fit.error().message.find("Sxy"), std::string::npos) << fit.error().message;
+  // Asked for offset-scale-6 on the icosahedron, it holds them though they are identified.
+  std::vector<Observation> ico;
+  for (const Vec3& d : icosahedronTargets()) ico.push_back(maker.pose(d, rng));
+  o.held = kHoldCrossAxis;
+  auto six = fitCalibration(ico, o);
+  ASSERT_TRUE(six.ok()) << six.error().message;
+  EXPECT_EQ(six->model, "offset-scale-6");
+  EXPECT_EQ(six->calibration.S(0, 1), 0.0);
+  // The closed form holds them too (it drops the product terms of the regression).
+  o.method = FitMethod::kClosedForm;
+  auto closed = fitCalibration(ico, o);
+  ASSERT_TRUE(closed.ok()) << closed.error().message;
+  EXPECT_EQ(closed->calibration.S(1, 2), 0.0);
+}
+
+// --- The t distribution --------------------------------------------------------------------
+
+TEST(StudentT, QuantilesMatchTables) {
+  // Published two-sided 95 % and 99 % points.
+  EXPECT_NEAR(studentTQuantileUpper(0.025, 1), 12.706, 1e-3);
+  EXPECT_NEAR(studentTQuantileUpper(0.025, 3), 3.182, 1e-3);
+  EXPECT_NEAR(studentTQuantileUpper(0.005, 10), 3.169, 1e-3);
+  EXPECT_NEAR(studentTQuantileUpper(0.025, 30), 2.042, 1e-3);
+  EXPECT_NEAR(studentTQuantileUpper(0.025, INFINITY), 1.960, 1e-3);
+  EXPECT_NEAR(studentTUpperTail(0.0, 7), 0.5, 1e-12);
+  EXPECT_NEAR(studentTUpperTail(-2.0, 5) + studentTUpperTail(2.0, 5), 1.0, 1e-12);
+}
+
+// --- The outlier test ------------------------------------------------------------------------
+
+int oppositeOf(int k) {
+  const auto& t = icosahedronTargets();
+  for (int j = 0; j < kTargetCount; ++j)
+    if ((t[static_cast<std::size_t>(j)] + t[static_cast<std::size_t>(k)]).norm() < 1e-9) return j;
+  return -1;
+}
+
+struct Rates {
+  int sessions = 0;
+  int flagged = 0;      // sessions with any outlier
+  int found = 0;        // sessions whose first outlier is the biased pose (or its twin)
+  int found_exact = 0;  // … is exactly the biased pose
+};
+
+Rates outlierMonteCarlo(int poses, int biased, double bias_g, int sessions, std::uint64_t seed,
+                        const std::vector<int>& extra = {}, const OutlierOptions& oo = {}) {
+  std::mt19937_64 rng(seed);
+  PoseMaker maker;
+  const FitOptions fo = realisticOptions();
+  Rates rates;
+  std::vector<int> targets = tour(poses);
+  targets.insert(targets.end(), extra.begin(), extra.end());
+  for (int s = 0; s < sessions; ++s) {
+    std::vector<Observation> obs;
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      const Vec3& t = icosahedronTargets()[static_cast<std::size_t>(targets[i])];
+      obs.push_back(maker.pose(t, rng, static_cast<int>(i) == biased ? bias_g : 0.0));
+    }
+    auto fit = fitCalibration(obs, fo);
+    if (!fit) {
+      ADD_FAILURE() << fit.error().message;
+      continue;
+    }
+    ++rates.sessions;
+    const OutlierReport report = checkOutliers(obs, *fit, fo, oo);
+    EXPECT_TRUE(report.tested);
+    if (report.outliers.empty()) continue;
+    ++rates.flagged;
+    const std::size_t first = report.outliers.front();
+    const int twin = report.poses[first].twin;
+    rates.found_exact += static_cast<int>(first) == biased;
+    rates.found += static_cast<int>(first) == biased || twin == biased;
+  }
+  return rates;
+}
+
+TEST(Outliers, CleanSessionsOf10To12PosesRarelyFlagAPose) {
+  // 4 mg white noise and 2 mg per-pose model error: at most 2 % of sessions flag a pose.
+  for (int poses : {10, 11, 12}) {
+    const Rates r = outlierMonteCarlo(poses, -1, 0.0, 1000, 100 + poses);
+    EXPECT_LE(r.flagged, r.sessions * 2 / 100)
+        << poses << " poses: " << r.flagged << " of " << r.sessions;
+  }
+}
+
+TEST(Outliers, AThirtyMgPoseIsFlaggedAtTwelvePoses) {
+  const Rates r = outlierMonteCarlo(12, 4, 0.030, 1000, 7);
+  EXPECT_GE(r.found, r.sessions * 95 / 100) << r.found << " of " << r.sessions;
+}
+
+TEST(Outliers, AFifteenMgPoseIsFlaggedAtTwentyFourPoses) {
+  const Rates r = outlierMonteCarlo(24, 16, 0.015, 1000, 8);
+  EXPECT_GE(r.found_exact, r.sessions * 95 / 100) << r.found_exact << " of " << r.sessions;
+}
+
+TEST(Outliers, AtTwelvePosesABadPoseAndItsOppositeCannotBeToldApart) {
+  // Target k and −target k have residual correlation −1 at the 12 icosahedron poses.
+  std::mt19937_64 rng(5);
+  PoseMaker maker;
+  maker.tilt = 0.0;
+  maker.model_error_g = 0.0;
+  std::vector<Observation> obs;
+  for (const Vec3& t : icosahedronTargets()) obs.push_back(maker.pose(t, rng));
+  const FitOptions fo = realisticOptions();
+  auto fit = fitCalibration(obs, fo);
+  ASSERT_TRUE(fit.ok());
+  const OutlierReport report = checkOutliers(obs, *fit, fo);
+  const auto& targets = icosahedronTargets();
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    EXPECT_NEAR(report.poses[i].leverage, 0.75, 0.01) << i;
+    ASSERT_GE(report.poses[i].twin, 0) << i;
+    const Vec3 sum = targets[i] + targets[static_cast<std::size_t>(report.poses[i].twin)];
+    EXPECT_LT(sum.norm(), 1e-9) << "pose " << i << " twin " << report.poses[i].twin;
+    EXPECT_NEAR(std::abs(report.poses[i].t),
+                std::abs(report.poses[static_cast<std::size_t>(report.poses[i].twin)].t), 0.02);
+  }
+  // The biased pose is found as "it or its twin" (~all sessions), exactly only by chance.
+  const Rates r = outlierMonteCarlo(12, 4, 0.030, 400, 17);
+  EXPECT_GE(r.found, r.sessions * 95 / 100);
+  EXPECT_LT(r.found_exact, r.sessions * 70 / 100);
+}
+
+TEST(Outliers, AThirteenthPoseAtTheBadTargetFindsIt) {
+  // Pose 4 (target 5) is off by 15 mg. A second pose at it tells it from its opposite.
+  const int bad = 4, opposite = oppositeOf(bad);
+  ASSERT_GE(opposite, 0);
+  const Rates r = outlierMonteCarlo(12, bad, 0.015, 1000, 31, {bad});
+  EXPECT_GE(r.found_exact, r.sessions * 95 / 100) << r.found_exact << " of " << r.sessions;
+  // A 13th pose at any other target leaves the pair tied: the bad one is named as "it or its
+  // opposite" but picked out no better than by a coin.
+  for (int other = 0; other < kTargetCount; ++other) {
+    if (other == bad || other == opposite) continue;
+    const Rates e = outlierMonteCarlo(12, bad, 0.015, 200, 50 + other, {other});
+    EXPECT_LT(e.found_exact, e.sessions * 75 / 100) << "13th at target " << other + 1;
+  }
+}
+
+TEST(Outliers, NoResidualDegreeOfFreedomMeansNoTest) {
+  // Nine poses for nine parameters: the fit passes through them all.
+  std::mt19937_64 rng(2);
+  PoseMaker maker;
+  maker.tilt = 0.15;  // a generic (rank 9) set of nine
+  std::vector<Observation> obs;
+  for (int k = 0; k < 9; ++k) obs.push_back(maker.pose(icosahedronTargets()[k], rng));
+  FitOptions fo = realisticOptions();
+  fo.held = kFitAll;
+  auto fit = fitCalibration(obs, fo);
+  ASSERT_TRUE(fit.ok()) << fit.error().message;
+  ASSERT_EQ(fit->dof, 0);
+  const OutlierReport report = checkOutliers(obs, *fit, fo);
+  EXPECT_FALSE(report.tested);
+  EXPECT_EQ(report.more_poses_needed, 1);
+  EXPECT_TRUE(report.outliers.empty());
+}
+
+// --- Correlated noise ------------------------------------------------------------------------
+
+TEST(CorrelatedNoise, StandardErrorsOfAr1NoiseMatchTheMonteCarloSpread) {
+  // AR(1) noise, correlation time 0.1 s at 100 Hz (ρ = e^−0.1 = 0.905), 4 mg per axis, through
+  // the stillness detector; two tours of 2.6 s holds. The reported standard errors must be
+  // within ±20 % of the spread of the estimates (with white-noise SEs they are 4.4× too small).
+  const Calibration truth = adxlTruth();
+  const double rate = 100.0, sigma = 0.004, rho = std::exp(-1.0 / (0.1 * rate));
+  const int trials = 300;
+  std::mt19937_64 rng(77);
+  std::normal_distribution<double> n(0.0, 1.0);
+  Params sum = Params::Zero(), sum2 = Params::Zero(), se = Params::Zero();
+  const Params p0 = truth.toParams();
+  for (int trial = 0; trial < trials; ++trial) {
+    std::vector<Observation> obs;
+    for (int pose = 0; pose < 24; ++pose) {
+      const Vec3 v = truth.S.inverse() * icosahedronTargets()[pose % kTargetCount] - truth.O;
+      StillnessDetector d;
+      Vec3 e = sigma * Vec3(n(rng), n(rng), n(rng));  // stationary start
+      for (int k = 0; k < 260; ++k) {
+        e = rho * e + sigma * std::sqrt(1 - rho * rho) * Vec3(n(rng), n(rng), n(rng));
+        Sample s;
+        s.t = k / rate;
+        for (int i = 0; i < 3; ++i) s.axes[static_cast<std::size_t>(i)] = v(i) + e(i);
+        d.push(s);
+      }
+      ASSERT_TRUE(d.finish());
+      obs.push_back(d.lastRun());
+    }
+    auto fit = fitCalibration(obs);  // no per-pose model error here: the noise alone
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    const Params dp = fit->calibration.toParams() - p0;
+    sum += dp;
+    sum2 += dp.cwiseAbs2();
+    se += fit->standard_errors;
+  }
+  const Params mean = sum / trials;
+  const Params spread = ((sum2 / trials - mean.cwiseAbs2()) * trials / (trials - 1.0)).cwiseSqrt();
+  const Params reported = se / trials;
+  for (int k = 0; k < kParameterCount; ++k) {
+    const double ratio = reported(k) / spread(k);
+    EXPECT_GT(ratio, 0.8) << kParameterNames[k];
+    EXPECT_LT(ratio, 1.2) << kParameterNames[k];
+  }
+}
+
+// --- Local gravity ---------------------------------------------------------------------------
+
+TEST(Gravity, Wgs84NormalGravityMatchesPublishedValues) {
+  EXPECT_NEAR(normalGravityWgs84(0.0), 9.7803, 5e-5);
+  EXPECT_NEAR(normalGravityWgs84(90.0), 9.8322, 5e-5);
+  EXPECT_NEAR(normalGravityWgs84(-90.0), 9.8322, 5e-5);
+  EXPECT_NEAR(normalGravityWgs84(45.0), 9.8062, 5e-5);
+  EXPECT_NEAR(normalGravityWgs84(60.0), 9.8192, 5e-5);
+  auto up = localGravity(60.0, 1000.0);
+  ASSERT_TRUE(up.ok());
+  EXPECT_NEAR(*up, 9.8192 - 0.003086, 5e-5);
+  EXPECT_FALSE(localGravity(91.0).ok());
+  EXPECT_FALSE(localGravity(0.0, 20000.0).ok());
+  EXPECT_FALSE(checkGravity(1.0).ok());  // in g, not m/s²
+  EXPECT_NE(checkGravity(1.0).error().message.find("m/s²"), std::string::npos);
+  EXPECT_TRUE(checkGravity(9.81).ok());
+}
+
+TEST(Gravity, ACalibrationAtLatitude60ReadsOneLocalG) {
+  // A sensor whose sensitivity is exact per standard g, calibrated at 60° N: it reads
+  // |v| = 9.8192 / 9.80665 = 1.00128 standard g. Calibrated, it reads 1 local g, and
+  // converts to 9.8192 m/s² with the local value (not 9.80665).
+  const double g_local = normalGravityWgs84(60.0);
+  std::mt19937_64 rng(60);
+  PoseMaker maker;
+  maker.truth = Calibration{};
+  maker.model_error_g = 0.0;
+  std::vector<Observation> obs;
+  for (const Vec3& t : icosahedronTargets()) {
+    Observation o = maker.pose(t, rng);
+    o.mean *= g_local / kStandardGravity;
+    obs.push_back(o);
+  }
+  auto fit = fitCalibration(obs, realisticOptions());
+  ASSERT_TRUE(fit.ok());
+  for (const Observation& o : obs) {
+    const double a = fit->calibration.apply(o.mean).norm();
+    EXPECT_NEAR(a, 1.0, 0.002);
+    EXPECT_NEAR(a * g_local, 9.8192, 0.02);
+  }
+  EXPECT_NEAR(fit->calibration.S.trace() / 3.0, kStandardGravity / g_local, 3e-4);
+}
+
+}  // namespace
+}  // namespace icocal
