@@ -61,11 +61,10 @@ void printReport(const AutocalReport& r, const Json& j) {
     const Params12 p = f.calibration.toParams();
     std::printf(
         "\nA = S (V + O%s), %s, robust fit of %zu epochs (%zu down-weighted, %zu rejected)\n",
-        f.calibration.uses_temperature ? " + K (T − T0)" : "",
-        std::string(toString(f.model)).c_str(), f.epochs, f.downweighted, f.rejected);
+        f.calibration.uses_temperature ? " + K (T − T0)" : "", f.model.c_str(), f.epochs,
+        f.downweighted, f.rejected);
     for (int k = 0; k < kTemperatureParameterCount; ++k) {
-      const bool held =
-          std::find(f.held.begin(), f.held.end(), kTemperatureParameterNames[k]) != f.held.end();
+      const bool held = f.isHeld(k);
       if (k < 6)
         std::printf("  %-3s = %10.6f %s\n", kTemperatureParameterNames[k], p(k),
                     held ? "(held)" : ("± " + std::to_string(f.standard_errors(k))).c_str());
@@ -108,17 +107,17 @@ Result<AutocalRunOptions> runOptions(const AutocalArgs& a) {
   if (!t) return Error{"--temperature must be auto, on or off (not '" + a.temperature + "')"};
   o.fit.temperature = *t;
   if (a.model == "auto") {
-    o.fit.model_auto = true;
-  } else if (const auto m = parseAutocalModel(a.model)) {
-    o.fit.model = *m;
-    o.fit.model_auto = false;
+    o.fit.held.reset();
+  } else if (const auto m = heldForModel(a.model)) {
+    o.fit.held = *m;
   } else {
     return Error{"--model must be auto, symmetric-9 or offset-scale-6 (not '" + a.model + "')"};
   }
   if (!(a.epoch_s >= 1 && a.epoch_s <= 600)) return Error{"--epoch must be 1 to 600 seconds"};
   if (!(a.max_sd_mg > 0 && a.max_sd_mg <= 1000)) return Error{"--max-sd must be 0 to 1000 mg"};
-  if (!std::isnan(a.gravity) && !(a.gravity > 9.7 && a.gravity < 9.9))
-    return Error{"--gravity is local gravity in m/s², 9.7 to 9.9 (e.g. 9.8127)"};
+  if (!std::isnan(a.gravity))
+    if (auto ok = checkGravity(a.gravity); !ok)
+      return Error{"--gravity is local gravity in m/s² (e.g. 9.8127): " + ok.error().message};
   if (!(a.scale > 0) || !std::isfinite(a.scale))
     return Error{"--scale must be a positive number of input units per g"};
   if (a.zero.size() != 1 && a.zero.size() != 3)
@@ -382,8 +381,8 @@ void addAutocalCommand(CLI::App& cli, Run& run) {
   cmd->add_option("--max-sd", args->max_sd_mg,
                   "Still when every axis SD is below this, mg (default 13 as GGIR; actipy 15)");
   cmd->add_option("--model", args->model,
-                  "auto (default: symmetric-9, or offset-scale-6 when the cross-axis terms are "
-                  "not determined), symmetric-9 or offset-scale-6");
+                  "auto (default: symmetric-9, holding the cross-axis terms the epochs do not "
+                  "determine, as calibrate does), symmetric-9 or offset-scale-6");
   cmd->add_option("--gravity", args->gravity,
                   "Local gravity in m/s²: output in standard g (default: in local g)");
   cmd->add_option("--scale", args->scale, "Text recordings: input units per g (default 1)");

@@ -8,8 +8,8 @@
 #include <sstream>
 #include "app/commands.hpp"
 
-#include "core/files/autocal_run.hpp"
 #include "app/verdict_options.hpp"
+#include "core/files/autocal_run.hpp"
 #include "core/files/fit_json.hpp"
 #include "core/files/recording.hpp"
 #include "core/model/fit.hpp"
@@ -151,11 +151,9 @@ int runTemperatureFit(const FitArgs& args) {
   }
   const Params12 p = f.calibration.toParams();
   std::printf("Calibration A = S (V + O%s), %s, robust geometric fit of %zu windows\n",
-              f.calibration.uses_temperature ? " + K (T − T0)" : "",
-              std::string(toString(f.model)).c_str(), f.epochs);
+              f.calibration.uses_temperature ? " + K (T − T0)" : "", f.model.c_str(), f.epochs);
   for (int k = 0; k < kTemperatureParameterCount; ++k) {
-    if (std::find(f.held.begin(), f.held.end(), kTemperatureParameterNames[k]) != f.held.end())
-      continue;
+    if (f.isHeld(k)) continue;
     if (k < 6)
       std::printf("  %-3s = %10.6f ± %.6f\n", kTemperatureParameterNames[k], p(k),
                   f.standard_errors(k));

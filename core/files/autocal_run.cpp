@@ -260,8 +260,7 @@ Json autocalReportToJson(const AutocalReport& r) {
     j["reference_temperature_c"] = c.uses_temperature ? Json(c.reference_c) : Json(nullptr);
     Json se = Json::array();
     for (int k = 0; k < kTemperatureParameterCount; ++k) {
-      const bool held =
-          std::find(f->held.begin(), f->held.end(), kTemperatureParameterNames[k]) != f->held.end();
+      const bool held = f->isHeld(k);
       se.push_back(held ? Json(nullptr) : Json(f->standard_errors(k)));
     }
     j["stderr"] = se;
@@ -305,9 +304,8 @@ Json autocalReportToJson(const AutocalReport& r) {
       {"d_efficiency_after", r.top_up.d_after},
       {"poses_to_reach_90", r.top_up.to_reach ? Json(*r.top_up.to_reach) : Json(nullptr)},
       {"free_living_weight_in_poses", 12}};
-  j["model"] =
-      f ? std::string(toString(f->model)) : std::string(toString(AutocalModel::kSymmetric9));
-  j["held"] = f ? f->held : std::vector<std::string>{};
+  j["model"] = f ? f->model : modelName(kFitAll);
+  j["held"] = f ? f->heldParameterNames() : std::vector<std::string>{};
   j["temperature"] = f ? f->temperature_reason : std::string();
   if (f)
     j["robust"] = {{"loss", "Huber, redescending to 0"},
@@ -354,14 +352,16 @@ Result<CalibrationFile> autocalCalibrationFile(const AutocalReport& r) {
   }
   fit.mse_before_g2 = obs.empty() ? 0.0 : mse_b / static_cast<double>(obs.size());
   fit.mse_after_g2 = obs.empty() ? 0.0 : mse_a / static_cast<double>(obs.size());
-  fit.dof =
-      static_cast<int>(obs.size()) - static_cast<int>(kTemperatureParameterCount - f.held.size());
+  fit.dof = static_cast<int>(obs.size()) -
+            static_cast<int>(kTemperatureParameterCount - f.heldParameterNames().size());
   fit.chi2 = std::max(0, fit.dof);
   fit.design = f.design;
   fit.warnings.push_back("free-living autocalibration: " + f.temperature_reason);
-  if (!f.held.empty()) {
+  fit.held = f.held;
+  fit.model = f.model;
+  if (const auto names = f.heldParameterNames(); !names.empty()) {
     std::string held;
-    for (const std::string& h : f.held) held += (held.empty() ? "" : " ") + h;
+    for (const std::string& h : names) held += (held.empty() ? "" : " ") + h;
     fit.warnings.push_back("held at 0: " + held);
   }
   SensorIdentity sensor;
@@ -373,6 +373,12 @@ Result<CalibrationFile> autocalCalibrationFile(const AutocalReport& r) {
   sensor.rate_hz = r.rate_hz;
   auto file = makeCalibrationFile(sensor, fit, obs);
   if (!file) return file.error();
+  if (std::isfinite(r.gravity_m_s2)) {
+    file->gravity.g_m_s2 = r.gravity_m_s2;
+    file->gravity.source = "given (autocal --gravity)";
+    file->gravity.set = true;
+    file->gravity.output_in_standard_g = true;
+  }
   if (f.calibration.uses_temperature)
     file->temperature =
         TemperatureTerm{f.calibration.K, f.calibration.reference_c, f.standard_errors.tail<3>()};

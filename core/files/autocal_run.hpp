@@ -15,12 +15,10 @@
 #include "core/capture/epoch_finder.hpp"
 #include "core/files/calibration_file.hpp"
 #include "core/model/autocal_fit.hpp"
+#include "core/model/gravity.hpp"  // kStandardGravity
 #include "core/model/result.hpp"
 
 namespace icocal {
-
-/// Standard gravity (m/s²): the unit g of the output unless --gravity says otherwise.
-inline constexpr double kStandardGravity = 9.80665;
 
 struct AutocalRunOptions {
   EpochOptions epochs;

@@ -24,16 +24,23 @@ double median(std::vector<double> v) {
 }
 
 /// Indices (into Params12) of the fitted parameters.
-std::vector<int> freeParameters(AutocalModel model, bool temperature) {
+std::vector<int> freeParameters(const HeldParameters& held, bool temperature) {
   std::vector<int> free;
   for (int i = 0; i < kTemperatureParameterCount; ++i) {
-    const bool cross = i == 1 || i == 2 || i == 4;
-    const bool k = i >= 9;
-    if (cross && model == AutocalModel::kOffsetScale6) continue;
-    if (k && !temperature) continue;
+    if (i < kParameterCount && held[static_cast<std::size_t>(i)]) continue;
+    if (i >= kParameterCount && !temperature) continue;
     free.push_back(i);
   }
   return free;
+}
+
+/// Sets the held parameters of c to their prior (S = I, O = 0: cross-axis terms 0).
+void holdAtPrior(TemperatureCalibration& c, const HeldParameters& held) {
+  Params p = c.base.toParams();
+  const Params prior = Calibration{}.toParams();
+  for (int k = 0; k < kParameterCount; ++k)
+    if (held[static_cast<std::size_t>(k)]) p(k) = prior(k);
+  c.base = Calibration::fromParams(p);
 }
 
 /// Variance of an epoch's residual from its own sample noise: (Sᵀu)ᵀ diag(sd²/n) (Sᵀu).
@@ -159,14 +166,17 @@ TemperatureCalibration TemperatureCalibration::fromParams(const Params12& p, dou
   return c;
 }
 
-std::string_view toString(AutocalModel m) {
-  return m == AutocalModel::kSymmetric9 ? "symmetric-9" : "offset-scale-6";
+std::vector<std::string> AutocalFit::heldParameterNames() const {
+  std::vector<std::string> names = heldNames(held);
+  if (!calibration.uses_temperature)
+    for (int k = kParameterCount; k < kTemperatureParameterCount; ++k)
+      names.emplace_back(kTemperatureParameterNames[k]);
+  return names;
 }
 
-std::optional<AutocalModel> parseAutocalModel(std::string_view name) {
-  if (name == "symmetric-9") return AutocalModel::kSymmetric9;
-  if (name == "offset-scale-6") return AutocalModel::kOffsetScale6;
-  return std::nullopt;
+bool AutocalFit::isHeld(int k) const {
+  if (k < kParameterCount) return held[static_cast<std::size_t>(k)];
+  return !calibration.uses_temperature;
 }
 
 std::optional<TemperatureMode> parseTemperatureMode(std::string_view name) {
@@ -236,13 +246,35 @@ Result<AutocalFit> fitAutocalibration(std::span<const StillEpoch> all,
   std::vector<double> temps(epochs.size(), NAN);
   for (std::size_t i = 0; i < epochs.size(); ++i) temps[i] = epochs[i].temperature;
 
-  AutocalModel model = options.model;
-  std::vector<int> free = freeParameters(model, use_t);
-  if (epochs.size() < free.size() + 1)
+  const auto too_few = [&](std::size_t parameters) {
     return Error{std::to_string(epochs.size()) +
                  (epochs.size() == 1 ? " still epoch" : " still epochs") + " cannot determine " +
-                 std::to_string(free.size()) +
+                 std::to_string(parameters) +
                  " parameters: record longer, or top up with desk poses."};
+  };
+  if (const std::size_t n = freeParameters(options.held.value_or(kFitAll), use_t).size();
+      epochs.size() < n + 1)
+    return too_few(n);
+
+  // The sub-model of S and O: given, or what the epochs' directions identify (the rule of a
+  // desk fit, identifiableSubModel), refusing when an offset or a scale is not determined.
+  HeldParameters held{};
+  if (options.held) {
+    held = *options.held;
+  } else {
+    std::vector<Vec3> directions;
+    directions.reserve(epochs.size());
+    for (const StillEpoch& e : epochs) directions.push_back(e.mean);
+    auto sub = identifiableSubModel(directions);
+    if (!sub)
+      return Error{sub.error().message +
+                   " The still epochs do not cover enough of the sphere (GGIR: \"not enough "
+                   "points on all sides of the sphere\"): top up with desk poses at the "
+                   "suggested targets."};
+    held = *sub;
+  }
+  std::vector<int> free = freeParameters(held, use_t);
+  if (epochs.size() < free.size() + 1) return too_few(free.size());
 
   // Start: the exact closed form of the 9-parameter model when the epochs allow it, else the
   // identity (a sensor near nominal), with K = 0.
@@ -259,10 +291,7 @@ Result<AutocalFit> fitAutocalibration(std::span<const StillEpoch> all,
           c.base = *start;
           c.base.S *= g;
         }
-    if (model == AutocalModel::kOffsetScale6) {
-      const Vec3 d = c.base.S.diagonal();
-      c.base.S = d.asDiagonal();
-    }
+    holdAtPrior(c, held);
   }
 
   // Identifiability of the chosen model at the start.
@@ -273,10 +302,10 @@ Result<AutocalFit> fitAutocalibration(std::span<const StillEpoch> all,
       double ratio = 0.0;
       const std::string names = undetermined(s.h, free, &ratio);
       if (ratio > 1e-9 && s.h.allFinite()) break;
-      if (model == AutocalModel::kSymmetric9 && options.model_auto) {
-        model = AutocalModel::kOffsetScale6;
-        free = freeParameters(model, use_t);
-        c.base.S = Mat3(c.base.S.diagonal().asDiagonal());
+      if (!options.held && held != kHoldCrossAxis) {
+        held = kHoldCrossAxis;
+        free = freeParameters(held, use_t);
+        holdAtPrior(c, held);
         continue;
       }
       return Error{"The still epochs do not determine " + names +
@@ -284,10 +313,8 @@ Result<AutocalFit> fitAutocalibration(std::span<const StillEpoch> all,
                    "sides of the sphere\"). Top up with desk poses at the suggested targets."};
     }
   }
-  fit.model = model;
-  for (int i = 0; i < kTemperatureParameterCount; ++i)
-    if (std::find(free.begin(), free.end(), i) == free.end())
-      fit.held.push_back(kTemperatureParameterNames[i]);
+  fit.held = held;
+  fit.model = modelName(held);
 
   // Iteratively reweighted Gauss–Newton with Levenberg damping on the Huber-weighted cost.
   const int p = static_cast<int>(free.size());

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/model/design.hpp"
+#include "core/model/fit.hpp"
 #include "core/model/model.hpp"
 #include "core/model/result.hpp"
 
@@ -51,22 +52,15 @@ struct StillEpoch {
   std::uint32_t run = 0;
 };
 
-/// Which parameters are fitted.
-enum class AutocalModel {
-  kSymmetric9,    ///< S symmetric (3 scales, 3 cross-axis terms) and O
-  kOffsetScale6,  ///< cross-axis terms held at 0: GGIR's and actipy's model
-};
-std::string_view toString(AutocalModel m);  ///< "symmetric-9" or "offset-scale-6"
-std::optional<AutocalModel> parseAutocalModel(std::string_view name);
-
 enum class TemperatureMode { kAuto, kOn, kOff };
 std::optional<TemperatureMode> parseTemperatureMode(std::string_view name);
 
 struct AutocalOptions {
-  /// Model to fit. With `model_auto`, symmetric-9 falls back to offset-scale-6 when the
-  /// epochs do not determine the cross-axis terms.
-  AutocalModel model = AutocalModel::kSymmetric9;
-  bool model_auto = true;
+  /// Parameters of S and O held at 0 instead of fitted: the sub-models of a desk fit
+  /// (HeldParameters, core/model/fit.hpp; kHoldCrossAxis is offset-scale-6). nullopt: chosen
+  /// from the epochs' directions by identifiableSubModel, the rule fitCalibration uses (the
+  /// cross-axis terms the epochs do not determine are held).
+  std::optional<HeldParameters> held;
   TemperatureMode temperature = TemperatureMode::kAuto;
   /// kAuto uses the temperature term only when every epoch has a temperature and their SD
   /// across epochs is at least this (°C); below it K cannot be told from O.
@@ -88,10 +82,10 @@ struct AutocalOptions {
 /// The result of a free-living fit.
 struct AutocalFit {
   TemperatureCalibration calibration;
-  AutocalModel model = AutocalModel::kSymmetric9;
-  std::vector<std::string> held;     ///< parameters held (at 0), by name
-  std::string temperature_reason;    ///< why the temperature term is in or out, in words
-  Mat12 covariance = Mat12::Zero();  ///< cluster-robust; zero rows/columns for held ones
+  HeldParameters held{};              ///< S and O parameters held at 0 (core/model/fit.hpp)
+  std::string model = "symmetric-9";  ///< modelName(held): symmetric-9, offset-scale-6, ...
+  std::string temperature_reason;     ///< why the temperature term is in or out, in words
+  Mat12 covariance = Mat12::Zero();   ///< cluster-robust; zero rows/columns for held ones
   Params12 standard_errors = Params12::Zero();
   std::size_t epochs = 0;        ///< finite epochs given
   std::size_t downweighted = 0;  ///< Huber weight < 1
@@ -103,6 +97,12 @@ struct AutocalFit {
   double error_after_mg = 0.0;   ///< mean |(|A| − g)| · 1000 (cal.error.end)
   int iterations = 0;
   DesignMetrics design;  ///< posterior design metrics of the calibrated epochs
+
+  /// Every parameter not fitted, by name: those of `held`, then Kx Ky Kz without a
+  /// temperature term.
+  std::vector<std::string> heldParameterNames() const;
+  /// Whether parameter k (Params12 order) was held.
+  bool isHeld(int k) const;
 };
 
 /// Fits the model to still epochs. Refuses fewer epochs than parameters, epochs that do not

@@ -65,25 +65,22 @@ TEST(AutocalFit, GgirSphereDataBeatsGgir) {
   ASSERT_EQ(windows.size(), 10958u);
   struct Variant {
     const char* name;
-    AutocalModel model;
+    HeldParameters held;
     TemperatureMode t;
     double huber;
   };
   const Variant variants[] = {
-      {"offset-scale-6, no temperature", AutocalModel::kOffsetScale6, TemperatureMode::kOff, 2.0},
-      {"symmetric-9, no temperature", AutocalModel::kSymmetric9, TemperatureMode::kOff, 2.0},
-      {"offset-scale-6 + temperature", AutocalModel::kOffsetScale6, TemperatureMode::kOn, 2.0},
-      {"symmetric-9 + temperature (least squares)", AutocalModel::kSymmetric9, TemperatureMode::kOn,
-       1e9},
-      {"symmetric-9 + temperature (robust, default)", AutocalModel::kSymmetric9,
-       TemperatureMode::kAuto, 2.0},
+      {"offset-scale-6, no temperature", kHoldCrossAxis, TemperatureMode::kOff, 2.0},
+      {"symmetric-9, no temperature", kFitAll, TemperatureMode::kOff, 2.0},
+      {"offset-scale-6 + temperature", kHoldCrossAxis, TemperatureMode::kOn, 2.0},
+      {"symmetric-9 + temperature (least squares)", kFitAll, TemperatureMode::kOn, 1e9},
+      {"symmetric-9 + temperature (robust, default)", kFitAll, TemperatureMode::kAuto, 2.0},
   };
   double err[5];
   int i = 0;
   for (const Variant& v : variants) {
     AutocalOptions o;
-    o.model = v.model;
-    o.model_auto = false;
+    o.held = v.held;
     o.temperature = v.t;
     o.huber_c = v.huber;
     o.reject_z = v.huber > 100 ? 1e9 : o.reject_z;
@@ -109,8 +106,7 @@ TEST(AutocalFit, GgirSphereDataBeatsGgir) {
 TEST(AutocalFit, GgirSphereDataScalesAndOffsetsAgreeWithGgirs) {
   const std::vector<StillEpoch> windows = readGgirSphereData();
   AutocalOptions o;
-  o.model = AutocalModel::kOffsetScale6;
-  o.model_auto = false;
+  o.held = kHoldCrossAxis;
   auto fit = fitAutocalibration(windows, o);
   ASSERT_TRUE(fit.ok()) << fit.error().message;
   ASSERT_TRUE(fit->calibration.uses_temperature);
@@ -145,7 +141,7 @@ TEST(AutocalFit, SimulatedWeeksRecoverTruthWithHonestStandardErrors) {
     const std::vector<StillEpoch> epochs = sim.stillEpochs();
     auto fit = fitAutocalibration(epochs);
     ASSERT_TRUE(fit.ok()) << fit.error().message;
-    ASSERT_EQ(fit->model, AutocalModel::kSymmetric9);
+    ASSERT_EQ(fit->model, "symmetric-9");
     ASSERT_TRUE(fit->calibration.uses_temperature);
     // K is estimated at T0 = the epochs' mean temperature; the truth's O is at 26 °C.
     TemperatureCalibration shifted = truth;
@@ -223,7 +219,7 @@ TEST(AutocalFit, NoTemperatureTermWhenItVariesTooLittleOrIsMissing) {
   ASSERT_TRUE(fit.ok()) << fit.error().message;
   EXPECT_FALSE(fit->calibration.uses_temperature);
   EXPECT_NE(fit->temperature_reason.find("varies too little"), std::string::npos);
-  EXPECT_EQ(fit->held.size(), 3u);
+  EXPECT_EQ(fit->heldParameterNames(), (std::vector<std::string>{"Kx", "Ky", "Kz"}));
   for (StillEpoch& e : epochs) e.temperature = NAN;
   fit = fitAutocalibration(epochs);
   ASSERT_TRUE(fit.ok());
