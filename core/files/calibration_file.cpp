@@ -242,10 +242,17 @@ CalibrationFile fromJsonOrThrow(const Json& doc) {
   if (text(member(units, "units", "calibrated"), "units.calibrated") != "g")
     throw FieldError{"units.calibrated", "is not \"g\"; version 1 calibrates to g"};
 
+  // "held" and "gravity" are absent from files of icocal before 0.4 (nothing held, gravity not
+  // set); when present they are checked.
+  static const Json kNoneHeld = Json::array(), kNoGravity = nullptr;
+  const auto optionalKey = [&](const char* name, const Json& fallback) -> const Json& {
+    auto it = doc.find(name);
+    return it == doc.end() ? fallback : *it;
+  };
   const std::string model = text(member(doc, "", "model"), "model");
   HeldParameters held{};
   {
-    const Json& list = requireArray(member(doc, "", "held"), "held", -1);
+    const Json& list = requireArray(optionalKey("held", kNoneHeld), "held", -1);
     for (std::size_t i = 0; i < list.size(); ++i) {
       const std::string name = text(list[i], index("held", i));
       const auto* at = std::find_if(std::begin(kParameterNames), std::end(kParameterNames),
@@ -261,8 +268,8 @@ CalibrationFile fromJsonOrThrow(const Json& doc) {
                                   "\"; icocal knows symmetric-9 and offset-scale-6"};
   f.fit.held = held;
   f.fit.model = model;
-  {
-    const Json& gj = requireObject(member(doc, "", "gravity"), "gravity");
+  if (const Json& gj = optionalKey("gravity", kNoGravity); !gj.is_null()) {
+    requireObject(gj, "gravity");
     f.gravity.g_m_s2 = finiteNumber(member(gj, "gravity", "m_s2"), "gravity.m_s2");
     if (!checkGravity(f.gravity.g_m_s2))
       throw FieldError{"gravity.m_s2",
@@ -272,6 +279,11 @@ CalibrationFile fromJsonOrThrow(const Json& doc) {
     if (!set.is_boolean())
       throw FieldError{"gravity.set", "is " + typeName(set) + "; expected true or false"};
     f.gravity.set = set.get<bool>();
+    const std::string output = text(member(gj, "gravity", "output"), "gravity.output");
+    if (output != "local g" && output != "standard g")
+      throw FieldError{"gravity.output",
+                       "is \"" + output + "\"; expected \"local g\" or \"standard g\""};
+    f.gravity.output_in_standard_g = output == "standard g";
     text(member(gj, "gravity", "note"), "gravity.note");
   }
   const Json& names = requireArray(member(doc, "", "parameters"), "parameters", kParameterCount);
@@ -460,9 +472,12 @@ nlohmann::ordered_json calibrationFileToJson(const CalibrationFile& f) {
   doc["gravity"] = {{"m_s2", f.gravity.g_m_s2},
                     {"source", f.gravity.source},
                     {"set", f.gravity.set},
-                    {"note",
-                     "calibrated output is in units of this local g; multiply by m_s2 "
-                     "for m/s²"}};
+                    {"output", f.gravity.output_in_standard_g ? "standard g" : "local g"},
+                    {"note", f.gravity.output_in_standard_g
+                                 ? "calibrated output is in standard g (9.80665 m/s²); |a| at "
+                                   "rest is m_s2 / 9.80665"
+                                 : "calibrated output is in units of this local g; multiply "
+                                   "by m_s2 for m/s²"}};
   doc["parameters"] = Json::array();
   for (const char* name : kParameterNames) doc["parameters"].push_back(name);
   doc["S"] = matrixToJson<3>(fit.calibration.S);

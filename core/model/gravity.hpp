@@ -32,6 +32,9 @@ struct GravitySetting {
   double g_m_s2 = kStandardGravity;
   std::string source = "standard gravity (not set: calibrated output is in units of local g)";
   bool set = false;  ///< false: nobody said where the sensor was calibrated
+  /// The unit of the calibrated output: false (desk calibrate, the default) local g, |A| = 1 at
+  /// rest; true (autocal --gravity) standard g, |A| = g_m_s2 / 9.80665 at rest.
+  bool output_in_standard_g = false;
 };
 
 }  // namespace icocal

@@ -95,13 +95,22 @@ TEST_F(Cli, FitTextShowsUnitsAndUncertainty) {
   EXPECT_NE(r.out.find("D-efficiency"), std::string::npos);
 }
 
-TEST_F(Cli, SixAxisPosesAreRefusedOnStderr) {
+TEST_F(Cli, SixAxisPosesFitOffsetsAndScalesOrAreRefusedForTheFullModel) {
   const std::vector<Vec3> six = {Vec3::UnitX(),  -Vec3::UnitX(), Vec3::UnitY(),
                                  -Vec3::UnitY(), Vec3::UnitZ(),  -Vec3::UnitZ()};
   std::vector<Vec3> twelve(six);
   twelve.insert(twelve.end(), six.begin(), six.end());
   const fs::path csv = write("six.csv", posesCsv(twelve, 1.0, 0.001, 3));
-  const ProcessResult r = icocal("fit --input " + csv.string() + " --json");
+  // By default the cross-axis terms the poses cannot determine are held at 0, and said so.
+  ProcessResult r = icocal("fit --input " + csv.string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["model"], "offset-scale-6");
+  EXPECT_EQ(j["held"], nlohmann::json::array({"Sxy", "Sxz", "Syz"}));
+  EXPECT_FALSE(j["verdict"]["good_enough"]);
+  EXPECT_NE(j["verdict"]["reasons"].dump().find("tilted"), std::string::npos) << r.out;
+  // The full model, asked for explicitly, is refused on stderr naming a cross-axis term.
+  r = icocal("fit --input " + csv.string() + " --json --model symmetric-9");
   EXPECT_NE(r.status, 0);
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_NE(r.err.find("Sxy"), std::string::npos) << r.err;

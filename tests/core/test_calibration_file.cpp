@@ -198,6 +198,12 @@ CalibrationFile goldenRecord() {
   fit.dof = 3;
   fit.covariance_scale = 1.0;
   fit.warnings = {"pose 7 was held for only 0.8 s"};
+  // The local gravity and the sources of the observations (optional on reading). No
+  // temperature term: `apply` of this file is compared with S and O alone (test_calibration_cli).
+  f.sources = {CalibrationSource{"desk", "session.icocal-journal", 12, 0.0}};
+  f.gravity.g_m_s2 = 9.8191;
+  f.gravity.source = "WGS-84 normal gravity at latitude 60.0000°, altitude 0 m";
+  f.gravity.set = true;
   for (int k = 0; k < kTargetCount; ++k) {
     Observation o;
     o.mean = fit.calibration.S.inverse() * icosahedronTargets()[std::size_t(k)] - fit.calibration.O;
@@ -209,7 +215,7 @@ CalibrationFile goldenRecord() {
     o.temperature = k < 6 ? 22.5 : NAN;
     o.target = k;
     f.observations.push_back(o);
-    fit.residuals_g.push_back(fit.calibration.apply(o.mean).norm() - 1.0);
+    fit.residuals_g.push_back(f.calibratedFromG(o.mean, o.temperature).norm() - 1.0);
   }
   fit.observations = f.observations.size();
   return f;
@@ -238,6 +244,15 @@ TEST(CalibrationFile, GoldenFileReadsToItsValuesAndRewritesByteForByte) {
   EXPECT_EQ(f.fit.design.d_efficiency, 0.9987);
   EXPECT_EQ(f.fit.error_after_mg, 0.31);
   EXPECT_EQ(f.fit.method, FitMethod::kGeometric);
+  EXPECT_EQ(f.fit.model, "symmetric-9");
+  EXPECT_EQ(f.fit.held, kFitAll);
+  EXPECT_EQ(f.gravity.g_m_s2, 9.8191);
+  EXPECT_TRUE(f.gravity.set);
+  EXPECT_FALSE(f.gravity.output_in_standard_g);
+  EXPECT_FALSE(f.temperature.has_value());
+  ASSERT_EQ(f.sources.size(), 1u);
+  EXPECT_EQ(f.sources[0].kind, "desk");
+  EXPECT_FALSE(f.failed);
   ASSERT_EQ(f.observations.size(), 12u);
   EXPECT_EQ(f.observations[11].target, 11);
   EXPECT_EQ(f.observations[5].temperature, 22.5);
@@ -295,6 +310,10 @@ TEST(CalibrationFile, EveryMissingKeyIsRefusedByName) {
     if (at.empty()) return;
     const std::string last = at.back();
     if (!at.parent_pointer().empty() && doc.at(at.parent_pointer()).is_array()) return;
+    // Optional top-level keys (TopLevelKeysOfLaterVersionsAreOptional).
+    if (at.parent_pointer().empty() &&
+        (last == "held" || last == "gravity" || last == "temperature" || last == "sources"))
+      return;
     Json broken = doc;
     broken.at(at.parent_pointer()).erase(last);
     const std::string message = refusal(broken);
@@ -303,6 +322,34 @@ TEST(CalibrationFile, EveryMissingKeyIsRefusedByName) {
     ++checked;
   });
   EXPECT_GT(checked, 40);
+}
+
+TEST(CalibrationFile, TopLevelKeysOfLaterVersionsAreOptional) {
+  // A file of icocal before 0.4 has no held, gravity, temperature or sources: it reads as the
+  // full model, gravity not set, no temperature term, no sources.
+  Json doc = goldenJson();
+  for (const char* key : {"held", "gravity", "temperature", "sources"}) doc.erase(key);
+  auto f = calibrationFileFromJson(doc, "old.icocal.json");
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  EXPECT_EQ(f->fit.held, kFitAll);
+  EXPECT_FALSE(f->gravity.set);
+  EXPECT_EQ(f->gravity.g_m_s2, kStandardGravity);
+  EXPECT_FALSE(f->temperature.has_value());
+  EXPECT_TRUE(f->sources.empty());
+  // A held list that contradicts the model is refused by name.
+  Json wrong = goldenJson();
+  wrong["held"] = Json::array({"Sxy", "Sxz", "Syz"});
+  EXPECT_NE(refusal(wrong).find("'model'"), std::string::npos) << refusal(wrong);
+  wrong["model"] = "offset-scale-6";
+  EXPECT_EQ(refusal(wrong), "(accepted)");
+  wrong["held"] = Json::array({"Sxq"});
+  EXPECT_NE(refusal(wrong).find("'held[0]'"), std::string::npos) << refusal(wrong);
+  Json far = goldenJson();
+  far["gravity"]["m_s2"] = 9.9;
+  EXPECT_NE(refusal(far).find("'gravity.m_s2'"), std::string::npos) << refusal(far);
+  far = goldenJson();
+  far["gravity"]["output"] = "furlongs";
+  EXPECT_NE(refusal(far).find("'gravity.output'"), std::string::npos) << refusal(far);
 }
 
 TEST(CalibrationFile, EveryMistypedValueIsRefusedByName) {
