@@ -5,11 +5,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include <fstream>
-
-#include "core/files/cwa_reader.hpp"
-#include "core/files/geneactiv_reader.hpp"
-#include "core/files/gt3x_reader.hpp"
 #include "core/files/recording.hpp"
 
 namespace icocal {
@@ -48,6 +43,62 @@ std::vector<Observation> epochsToObservations(std::span<const StillEpoch> epochs
     o.temperature = e.temperature;
     o.target = kFreePose;
     out.push_back(o);
+  }
+  return out;
+}
+
+std::vector<Observation> stillBoutsToObservations(std::span<const StillEpoch> epochs,
+                                                  double epoch_s, const BoutMerge& merge) {
+  std::vector<Observation> out;
+  const double min_cos = std::cos(merge.max_angle_deg * 3.14159265358979323846 / 180.0);
+  std::size_t i = 0;
+  while (i < epochs.size()) {
+    const StillEpoch& first = epochs[i];
+    const Vec3 direction = first.mean.normalized();
+    std::size_t j = i + 1;
+    while (j < epochs.size()) {
+      const StillEpoch& e = epochs[j];
+      const bool same_temperature =
+          std::isnan(first.temperature) == std::isnan(e.temperature) &&
+          (std::isnan(first.temperature) ||
+           std::abs(e.temperature - first.temperature) <= merge.max_temperature_step_c);
+      if (e.run != first.run || !same_temperature || e.mean.normalized().dot(direction) < min_cos)
+        break;
+      ++j;
+    }
+    const std::size_t n = j - i;
+    Observation o;
+    Vec3 sum = Vec3::Zero();
+    Mat3 within = Mat3::Zero();
+    double temperature = 0.0;
+    std::size_t samples = 0;
+    for (std::size_t k = i; k < j; ++k) {
+      const StillEpoch& e = epochs[k];
+      const std::size_t m = std::max<std::uint32_t>(e.samples, 1);
+      sum += e.mean;
+      within += Mat3(e.sd.cwiseAbs2().asDiagonal()) / static_cast<double>(m);
+      temperature += e.temperature;
+      samples += m;
+    }
+    const double dn = static_cast<double>(n);
+    o.mean = sum / dn;
+    o.covariance = within / (dn * dn);
+    if (n >= 3) {
+      Mat3 scatter = Mat3::Zero();
+      for (std::size_t k = i; k < j; ++k) {
+        const Vec3 d = epochs[k].mean - o.mean;
+        scatter += d * d.transpose();
+      }
+      o.covariance += scatter / ((dn - 1.0) * dn);
+    }
+    o.samples = samples;
+    o.temperature = temperature / dn;  // NaN when the epochs have none
+    o.t_start = std::isfinite(first.t_start) ? first.t_start : 0.0;
+    const StillEpoch& last = epochs[j - 1];
+    o.t_end = std::isfinite(last.t_start) ? last.t_start + epoch_s : o.t_start;
+    o.target = kFreePose;
+    out.push_back(o);
+    i = j;
   }
   return out;
 }
@@ -163,74 +214,38 @@ Result<AutocalReport> autocalibrateRecording(const std::string& path,
   AutocalReport report;
   report.input = path;
   report.epoch_s = options.epochs.epoch_s;
-  EpochFinder finder(options.epochs);
-  // The wearable formats by their first bytes (as openFormatReader will, once it lands);
-  // anything else is text.
-  unsigned char magic[64] = {};
-  std::size_t got = 0;
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (probe) {
-      probe.read(reinterpret_cast<char*>(magic), sizeof magic);
-      got = static_cast<std::size_t>(probe.gcount());
-    }
-  }
-  const RecordingFormat format =
-      path == "-" ? RecordingFormat::kCsv : detectRecordingFormat({magic, got});
-  if (format != RecordingFormat::kCsv) {
-    Result<std::unique_ptr<FormatReader>> opened = Error{""};
-    if (format == RecordingFormat::kCwa) {
-      auto r = CwaReader::open(path);
-      opened = r ? Result<std::unique_ptr<FormatReader>>(std::move(*r)) : r.error();
-    } else if (format == RecordingFormat::kGt3x) {
-      auto r = Gt3xReader::open(path);
-      opened = r ? Result<std::unique_ptr<FormatReader>>(std::move(*r)) : r.error();
-    } else {
-      auto r = GeneActivReader::open(path);
-      opened = r ? Result<std::unique_ptr<FormatReader>>(std::move(*r)) : r.error();
-    }
-    if (!opened) return opened.error();
-    FormatReader& reader = **opened;
-    const RecordingInfo& info = reader.info();
-    report.format = std::string(toString(info.format));
-    report.device = info.device;
-    report.serial = info.serial;
-    report.unix_time = info.unix_time;
-    EpochOptions eo = options.epochs;
-    if (!std::isfinite(eo.range_g)) eo.range_g = info.range_g;
-    finder = EpochFinder(eo);
-    std::vector<Sample> block;
-    std::uint64_t blocks = 0;
-    while (reader.readBlock(block)) {
-      for (const Sample& s : block) finder.add(s);
-      if ((++blocks & 0x3FF) == 0 && options.progress && reader.counts().total_bytes > 0 &&
-          !options.progress(0.9 * static_cast<double>(reader.counts().bytes_read) /
-                            static_cast<double>(reader.counts().total_bytes)))
-        return Error{"cancelled"};
-    }
-    if (reader.readError()) return *reader.readError();
-  } else {
-    auto reader = RecordingReader::open(path);
-    if (!reader) return reader.error();
-    const InputUnits& u = options.units;
-    const bool identity = u.sensitivity == 1.0 && u.zero.isZero();
-    Sample s;
-    std::uint64_t n = 0;
-    const std::uint64_t total = reader->totalBytes();
-    while (reader->next(s)) {
-      if (!identity) {
+  // Every format through openFormatReader (RecordingReader wraps it): the first bytes decide.
+  auto reader = RecordingReader::open(path);
+  if (!reader) return reader.error();
+  const RecordingInfo& info = reader->info();
+  report.format = std::string(toString(info.format));
+  report.device = info.device;
+  report.serial = info.serial;
+  report.unix_time = info.unix_time;
+  EpochOptions eo = options.epochs;
+  if (!std::isfinite(eo.range_g)) eo.range_g = info.range_g;
+  EpochFinder finder(eo);
+  // The wearables' readers give g; a text recording is in options.units (g unless told).
+  const InputUnits& u = options.units;
+  const bool to_g = !info.axes_in_g && !(u.sensitivity == 1.0 && u.zero.isZero());
+  std::vector<Sample> block;
+  std::uint64_t blocks = 0;
+  const std::uint64_t total = reader->totalBytes();
+  while (reader->nextBlock(block)) {
+    for (Sample& s : block) {
+      if (to_g) {
         const Vec3 g = u.toG(s);
         s.axes = {g(0), g(1), g(2)};
       }
       finder.add(s);
-      if ((++n & 0xFFFFF) == 0 && options.progress && total > 0 &&
-          !options.progress(0.9 * static_cast<double>(reader->bytesRead()) /
-                            static_cast<double>(total)))
-        return Error{"cancelled"};
     }
-    if (reader->readError()) return *reader->readError();
-    report.malformed_rows = reader->malformedCount();
+    if ((++blocks & 0x3FF) == 0 && options.progress && total > 0 &&
+        !options.progress(0.9 * static_cast<double>(reader->bytesRead()) /
+                          static_cast<double>(total)))
+      return Error{"cancelled"};
   }
+  if (reader->readError()) return *reader->readError();
+  if (reader->csv()) report.malformed_rows = reader->malformedCount();
   finder.finish();
   report.counts = finder.counts();
   report.rate_hz = finder.rateHz();
@@ -336,27 +351,36 @@ Result<CalibrationFile> autocalCalibrationFile(const AutocalReport& r) {
   fit.calibration = f.calibration.base;
   fit.method = FitMethod::kGeometric;
   fit.iterations = f.iterations;
-  fit.observations = r.epochs.size();
   fit.covariance = f.covariance.topLeftCorner<9, 9>();
   fit.standard_errors = f.standard_errors.head<9>();
   fit.error_before_mg = f.error_before_mg;
   fit.error_after_mg = f.error_after_mg;
-  std::vector<Observation> obs = epochsToObservations(r.epochs, r.epoch_s);
+  // One observation per still bout (a few thousand for a week, not one per 10 s epoch): the
+  // file and its check stay small (issue 13: 64 MB peak for a 7-day file with --out).
+  std::vector<Observation> obs = stillBoutsToObservations(r.epochs, r.epoch_s);
+  fit.observations = obs.size();
+  for (const Observation& o : obs)
+    fit.residuals_g.push_back(f.calibration.apply(o.mean, o.temperature).norm() - 1.0);
+  // The errors are the fit's, over the epochs it used.
   double mse_b = 0.0, mse_a = 0.0;
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    const double rb = obs[i].mean.norm() - 1.0;
-    const double ra = f.calibration.apply(obs[i].mean, obs[i].temperature).norm() - 1.0;
-    fit.residuals_g.push_back(ra);
+  for (const StillEpoch& e : r.epochs) {
+    const double rb = e.mean.norm() - 1.0;
+    const double ra = f.calibration.apply(e.mean, e.temperature).norm() - 1.0;
     mse_b += rb * rb;
     mse_a += ra * ra;
   }
-  fit.mse_before_g2 = obs.empty() ? 0.0 : mse_b / static_cast<double>(obs.size());
-  fit.mse_after_g2 = obs.empty() ? 0.0 : mse_a / static_cast<double>(obs.size());
-  fit.dof = static_cast<int>(obs.size()) -
+  const double epochs = static_cast<double>(r.epochs.size());
+  fit.mse_before_g2 = r.epochs.empty() ? 0.0 : mse_b / epochs;
+  fit.mse_after_g2 = r.epochs.empty() ? 0.0 : mse_a / epochs;
+  fit.dof = static_cast<int>(r.epochs.size()) -
             static_cast<int>(kTemperatureParameterCount - f.heldParameterNames().size());
   fit.chi2 = std::max(0, fit.dof);
   fit.design = f.design;
   fit.warnings.push_back("free-living autocalibration: " + f.temperature_reason);
+  fit.warnings.push_back("observations: " + std::to_string(obs.size()) + " still bouts of " +
+                         std::to_string(r.epochs.size()) +
+                         " still epochs (consecutive epochs within 1° and 1 °C merged); the "
+                         "fit, its errors and degrees of freedom are over the epochs");
   fit.held = f.held;
   fit.model = f.model;
   if (const auto names = f.heldParameterNames(); !names.empty()) {

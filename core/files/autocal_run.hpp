@@ -84,8 +84,26 @@ nlohmann::ordered_json autocalReportToJson(const AutocalReport& report);
 /// the source. Refuses a report without a fit; marks the file failed when the verdict failed.
 Result<CalibrationFile> autocalCalibrationFile(const AutocalReport& report);
 
-/// Observations (covariance diag(sd²/n)) of still epochs, for the calibration file and for
-/// `calibrate --prior`.
+/// Observations (covariance diag(sd²/n)) of still epochs, one per epoch.
 std::vector<Observation> epochsToObservations(std::span<const StillEpoch> epochs, double epoch_s);
+
+/// When consecutive still epochs are one observation of the calibration file.
+struct BoutMerge {
+  double max_angle_deg = 1.0;           ///< from the bout's first epoch (the norm of a mean of
+                                        ///< directions 1° apart is 0.15 mg short of theirs)
+  double max_temperature_step_c = 1.0;  ///< from the bout's first epoch
+};
+
+/// Observations of still bouts: consecutive epochs of one run (StillEpoch::run) whose means stay
+/// within max_angle_deg and whose temperatures stay within max_temperature_step_c of the bout's
+/// first are one observation: the mean of their means and temperatures (A is linear in V and T,
+/// so the calibrated mean is the mean of the calibrated epochs), samples and time span summed;
+/// covariance Σ C_i / n² plus, from 3 epochs, the scatter of the epoch means / n (which sees
+/// correlated noise and drift; counting the white noise twice errs on the safe side). A simulated
+/// 7-day recording's 46,556 epochs make 721 observations (390 kB instead of 18.8 MB;
+/// docs/autocal.md): the file stays small and the report's sphere readable, and every epoch still
+/// counts.
+std::vector<Observation> stillBoutsToObservations(std::span<const StillEpoch> epochs,
+                                                  double epoch_s, const BoutMerge& merge = {});
 
 }  // namespace icocal

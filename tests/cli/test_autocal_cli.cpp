@@ -1,6 +1,7 @@
 // `icocal autocal` and `icocal simulate` as a user runs them: real .cwa and CSV files on disk,
 // a real process, GNU parallel for a cohort.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -167,6 +168,33 @@ TEST_F(AutocalCli, GnuParallelRunsOneProcessPerFileAndTheSummaryFollows) {
   const std::string summary = slurp(path("s.csv"));
   EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 3) << summary;
   EXPECT_NE(summary.find("good enough"), std::string::npos);
+}
+
+// Issue 13: a 7-day recording with --out in at most 64 MB. Memory grows with the number of
+// 10 s epochs, not the rate, so 12.5 Hz is as hard as 100 Hz here and 8 times quicker to make.
+// The calibration file stores still bouts, not every epoch (18.8 MB and 106 MB peak before).
+TEST_F(AutocalCli, AWeekWithOutStaysUnder64MbAndItsFileReadsBack) {
+  simulate("week.cwa", "--days 7 --rate 12.5 --seed 11");
+  const auto r =
+      icocal("autocal --input " + path("week.cwa") + " --json --out " + path("week.icocal.json"));
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  rusage children{};
+  ASSERT_EQ(::getrusage(RUSAGE_CHILDREN, &children), 0);
+#if !defined(__SANITIZE_ADDRESS__)  // ASan's shadow memory is not the program's
+  EXPECT_LE(children.ru_maxrss, 64 * 1024) << "peak RSS in kB";
+#endif
+  const Json j = Json::parse(r.out);
+  const Json file = Json::parse(slurp(path("week.icocal.json")));
+  const std::size_t epochs = j["windows"].get<std::size_t>();
+  EXPECT_GT(epochs, 40000u);
+  EXPECT_LT(file["observations"].size(), epochs / 20);
+  EXPECT_EQ(file["sources"][0]["observations"].get<std::size_t>(), epochs);
+  EXPECT_LT(std::filesystem::file_size(path("week.icocal.json")), 2u << 20);
+  const auto info = icocal("info " + path("week.icocal.json"));
+  EXPECT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.out.find("still bouts of " + std::to_string(epochs) + " still epochs"),
+            std::string::npos)
+      << info.out;
 }
 
 /// Rows 0, stride, 2·stride, … of a CSV t,x,y,z[,temperature] written by apply or convert

@@ -3,6 +3,8 @@
 // the degenerate inputs.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -293,6 +295,61 @@ TEST(DeskTopUp, SuggestsTheMissingHemisphere) {
   const DeskTopUp full = suggestDeskTopUp(ico);
   EXPECT_NEAR(full.d_free_living, 1.0, 1e-9);
   EXPECT_EQ(full.to_reach, 0);
+}
+
+// The calibration file stores still bouts: consecutive epochs of one run in one direction and at
+// one temperature are one observation whose calibrated mean is the mean of theirs.
+TEST(StillBouts, MergeARunInOneDirectionAndSplitOnRunAngleAndTemperature) {
+  const auto epoch = [](Vec3 mean, double t_start, std::uint32_t run, double temperature) {
+    StillEpoch e;
+    e.mean = mean;
+    e.sd = Vec3::Constant(0.002);
+    e.samples = 1000;
+    e.t_start = t_start;
+    e.run = run;
+    e.temperature = temperature;
+    return e;
+  };
+  const Vec3 up(0.01, -0.02, 1.0), tilted = Eigen::AngleAxisd(1.5 * M_PI / 180, Vec3::UnitX()) * up;
+  std::vector<StillEpoch> epochs = {
+      epoch(up, 0, 1, 30.0),
+      epoch(up + Vec3(3e-4, 0, 0), 10, 1, 30.4),
+      epoch(up - Vec3(3e-4, 0, 0), 20, 1, 30.8),  // one bout of 3
+      epoch(up, 30, 1, 31.5),                     // 1.5 °C from the bout's first: a new bout
+      epoch(tilted, 40, 1, 31.5),                 // 1.5° away: a new bout
+      epoch(tilted, 50, 2, 31.5),                 // another run: a new bout
+  };
+  const auto obs = stillBoutsToObservations(epochs, 10.0);
+  ASSERT_EQ(obs.size(), 4u);
+  EXPECT_NEAR((obs[0].mean - up).norm(), 0.0, 1e-15);
+  EXPECT_NEAR(obs[0].temperature, 30.4, 1e-12);
+  EXPECT_EQ(obs[0].samples, 3000u);
+  EXPECT_EQ(obs[0].t_start, 0.0);
+  EXPECT_EQ(obs[0].t_end, 30.0);
+  // Covariance: the epochs' own (sd²/n, 3 of them, / 3²) plus the means' scatter / 3.
+  const double own = 0.002 * 0.002 / 1000 / 3;
+  EXPECT_NEAR(obs[0].covariance(1, 1), own, 1e-18);
+  EXPECT_NEAR(obs[0].covariance(0, 0), own + 9e-8 / 3, 1e-18);  // scatter (2 · 9e-8) / 2
+  EXPECT_NEAR(obs[0].covariance(0, 1), 0.0, 1e-18);
+  EXPECT_EQ(obs[1].temperature, 31.5);
+  EXPECT_EQ(obs[1].t_end, 40.0);
+  EXPECT_EQ(obs[2].t_start, 40.0);
+  EXPECT_EQ(obs[3].t_start, 50.0);
+  // The calibrated mean of a bout is the mean of its calibrated epochs (A is linear in V, T).
+  TemperatureCalibration c;
+  c.base.S << 1.01, 0.002, 0, 0.002, 0.99, 0.001, 0, 0.001, 1.005;
+  c.base.O = Vec3(0.02, -0.01, 0.03);
+  c.K = Vec3(1e-3, -5e-4, 2e-4);
+  c.reference_c = 28.0;
+  c.uses_temperature = true;
+  Vec3 sum = Vec3::Zero();
+  for (int k = 0; k < 3; ++k) sum += c.apply(epochs[k].mean, epochs[k].temperature);
+  EXPECT_NEAR((c.apply(obs[0].mean, obs[0].temperature) - sum / 3).norm(), 0.0, 1e-15);
+  // Without temperature: NaN stays NaN and epochs still merge.
+  for (auto& e : epochs) e.temperature = NAN;
+  const auto no_t = stillBoutsToObservations(epochs, 10.0);
+  EXPECT_EQ(no_t.size(), 3u);
+  EXPECT_TRUE(std::isnan(no_t[0].temperature));
 }
 
 TEST(EpochFinder, ClassifiesASimulatedDayAndFeedsAFitThatRecoversTheTruth) {
