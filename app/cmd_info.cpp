@@ -33,14 +33,43 @@ int runInfo(const std::string& path) {
   if (std::isfinite(id.input.range_g)) std::printf(", range ±%g g", id.input.range_g);
   std::printf(", %g Hz\n", id.rate_hz);
 
-  std::printf("\nModel %s: A = S (V + O), %s fit, %d iterations\n", kCalibrationModel,
+  std::printf("\nModel %s%s: A = S (V + O%s), %s fit, %d iterations\n", fit.model.c_str(),
+              f.temperature ? " + temperature" : "", f.temperature ? " + K (T − T0)" : "",
               std::string(toString(fit.method)).c_str(), fit.iterations);
   const Params p = fit.calibration.toParams();
   for (int i = 0; i < 6; ++i)
-    std::printf("  %-3s = %10.6f ± %.6f\n", kParameterNames[i], p(i), fit.standard_errors(i));
+    if (fit.held[std::size_t(i)])
+      std::printf("  %-3s = %10.6f   held\n", kParameterNames[i], p(i));
+    else
+      std::printf("  %-3s = %10.6f ± %.6f\n", kParameterNames[i], p(i), fit.standard_errors(i));
   for (int i = 6; i < 9; ++i)
-    std::printf("  %-3s = %9.3f ± %.3f mg\n", kParameterNames[i], 1000 * p(i),
-                1000 * fit.standard_errors(i));
+    if (fit.held[std::size_t(i)])
+      std::printf("  %-3s = %9.3f   held (mg)\n", kParameterNames[i], 1000 * p(i));
+    else
+      std::printf("  %-3s = %9.3f ± %.3f mg\n", kParameterNames[i], 1000 * p(i),
+                  1000 * fit.standard_errors(i));
+  if (f.temperature) {
+    const TemperatureTerm& t = *f.temperature;
+    static const char* const kNames[] = {"Kx", "Ky", "Kz"};
+    for (int i = 0; i < 3; ++i)
+      std::printf("  %-3s = %9.3f ± %.3f mg/°C\n", kNames[i], 1000 * t.coefficients_g_per_c(i),
+                  1000 * t.stderr_g_per_c(i));
+    std::printf("  T0  = %9.2f °C (reference temperature)\n", t.reference_c);
+  }
+  if (f.gravity.set)
+    std::printf("Gravity     %.5f m/s² (%s), output in %s\n", f.gravity.g_m_s2,
+                f.gravity.source.c_str(),
+                f.gravity.output_in_standard_g ? "standard g" : "local g");
+  for (const CalibrationSource& src : f.sources) {
+    std::printf("Source      %s: %s, %zu %s", src.kind.c_str(), src.input.c_str(), src.observations,
+                src.kind == "desk" ? "poses" : "still epochs");
+    if (src.hours > 0) std::printf(", %.1f h", src.hours);
+    std::printf("\n");
+  }
+  if (f.failed) {
+    std::printf("FAILED      written only because it was forced; apply refuses it:\n");
+    for (const std::string& r : f.failed_reasons) std::printf("            - %s\n", r.c_str());
+  }
 
   std::size_t targets = 0, free_poses = 0;
   bool seen[kTargetCount] = {};

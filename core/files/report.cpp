@@ -118,16 +118,21 @@ std::string deviceHtml(const CalibrationFile& f) {
   return h;
 }
 
-std::string parametersHtml(const FitResult& fit) {
+std::string parametersHtml(const CalibrationFile& f) {
+  const FitResult& fit = f.fit;
   const Params p = fit.calibration.toParams();
   std::string h;
   h += "<section id=\"parameters\">\n<h2>Calibration parameters</h2>\n";
   h += "<p class=\"small\">These numbers correct each reading: how much each axis over- or "
        "under-reads (sensitivity), how much it picks up of the others (cross-axis) and its zero "
        "error (offset, in mg = thousandths of g). &plusmn; is one standard error: the true value "
-       "lies within it about two times in three. Model (Ye &amp; Su 2015, eq. 8): <b>a = S (v + "
-       "O)</b>, v the reading in g from the nominal sensitivity and zero (" +
-       esc(std::string(toString(fit.method))) + format(" fit of %zu poses", fit.observations) +
+       "lies within it about two times in three. Model (Ye &amp; Su 2015, eq. 8" +
+       std::string(f.temperature ? ", with a temperature term" : "") + "): <b>a = S (v + O" +
+       (f.temperature ? " + K (T &minus; T0)" : "") +
+       ")</b>, v the reading in g from the nominal sensitivity and zero" +
+       (f.temperature ? ", T the sensor's temperature" : "") + " (" + esc(fit.model) + ", " +
+       esc(std::string(toString(fit.method))) +
+       format(" fit of %zu %s", fit.observations, f.temperature ? "observations" : "poses") +
        (fit.covariance_scale > 1 ? std::string(", errors widened to the scatter of the poses")
                                  : std::string()) +
        ").</p>\n";
@@ -144,13 +149,27 @@ std::string parametersHtml(const FitResult& fit) {
                                           "z offset"};
   for (int k = 0; k < kParameterCount; ++k) {
     const bool offset = k >= 6;
+    const bool held = fit.held[std::size_t(k)];
     h += std::string("<tr><td>") + kParameterNames[k] + "</td><td class=\"num\">" +
-         (offset ? format("%.3f", 1000 * p(k)) : format("%.6f", p(k))) +
-         "</td><td class=\"num\">&plusmn; " +
-         (offset ? format("%.3f", 1000 * fit.standard_errors(k))
-                 : format("%.6f", fit.standard_errors(k))) +
+         (offset ? format("%.3f", 1000 * p(k)) : format("%.6f", p(k))) + "</td><td class=\"num\">" +
+         (held     ? std::string("held, not fitted")
+          : offset ? "&plusmn; " + format("%.3f", 1000 * fit.standard_errors(k))
+                   : "&plusmn; " + format("%.6f", fit.standard_errors(k))) +
          "</td><td>" + (offset ? "mg" : "1 (dimensionless)") + "</td><td>" + meaning[k] +
          "</td></tr>\n";
+  }
+  if (f.temperature) {
+    const TemperatureTerm& t = *f.temperature;
+    const char* names[3] = {"Kx", "Ky", "Kz"};
+    const char* axes[3] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k)
+      h += std::string("<tr><td>") + names[k] + "</td><td class=\"num\">" +
+           format("%.3f", 1000 * t.coefficients_g_per_c(k)) + "</td><td class=\"num\">&plusmn; " +
+           format("%.3f", 1000 * t.stderr_g_per_c(k)) + "</td><td>mg/&deg;C</td><td>" + axes[k] +
+           " offset change per &deg;C</td></tr>\n";
+    h += "<tr><td>T0</td><td class=\"num\">" + format("%.2f", t.reference_c) +
+         "</td><td class=\"num\"></td><td>&deg;C</td><td>reference temperature (mean of the "
+         "data)</td></tr>\n";
   }
   h += "</table>\n</section>\n";
 
@@ -192,6 +211,11 @@ std::string qualityHtml(const CalibrationFile& f, const VerdictThresholds& th) {
     row(h, "Scatter against the model (&chi;&sup2; / degrees of freedom)",
         format("%.2f / %d (about 1 each when the poses agree with the noise)", fit.chi2, fit.dof));
   if (std::isfinite(t_min)) row(h, "Temperature", format("%.1f to %.1f &deg;C", t_min, t_max));
+  for (const CalibrationSource& src : f.sources)
+    row(h, src.kind == "desk" ? "Source: desk session" : "Source: free-living recording",
+        esc(src.input) +
+            format(", %zu %s", src.observations, src.kind == "desk" ? "poses" : "still epochs") +
+            (src.hours > 0 ? format(", %.1f h", src.hours) : std::string()));
   h += "</table>\n</section>\n";
 
   return h;
@@ -293,7 +317,7 @@ std::string calibrationReportHtml(const CalibrationFile& f, const std::string& s
   h += verdictHtml(judgeCalibration(f, th));
   h += deviceHtml(f);
   h += recordHtml(record);
-  h += parametersHtml(f.fit);
+  h += parametersHtml(f);
   h += qualityHtml(f, th);
   h += figuresHtml(f, th);
   h += posesHtml(f);

@@ -129,7 +129,7 @@ std::string coverageSvg(const CalibrationFile& f, double limit_mg) {
   }
   for (std::size_t i = 0; i < f.observations.size(); ++i) {
     const Observation& o = f.observations[i];
-    const Vec3 a = f.fit.calibration.apply(o.mean);
+    const Vec3 a = f.calibratedFromG(o.mean, o.temperature);
     if (!(a.norm() > 0)) continue;
     const Vec3 u = a.normalized();
     const double res_mg = i < f.fit.residuals_g.size() ? 1000 * f.fit.residuals_g[i] : NAN;

@@ -70,6 +70,13 @@ TEST_F(AutocalCli, RecoversTheTruthOfASimulatedCwaAndWritesAFileApplyAndInfoRead
   EXPECT_FALSE(file.contains("failed"));
   const auto info = icocal("info " + path("c.icocal.json"));
   EXPECT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.out.find("+ temperature: A = S (V + O + K (T − T0))"), std::string::npos)
+      << info.out;
+  EXPECT_NE(info.out.find("  Kz  = "), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find(" mg/°C"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("  T0  = "), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("Source      free-living: " + path("wrist.cwa")), std::string::npos)
+      << info.out;
 }
 
 TEST_F(AutocalCli, DegenerateInputsGiveAVerdictAnExitStatusAndNoFile) {

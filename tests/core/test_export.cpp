@@ -275,5 +275,28 @@ TEST(Report, PageEscapesDeviceStringsAndShowsUnitsAndUncertainty) {
   EXPECT_NE(calibrationReportHtml(f).find("not good enough"), std::string::npos);
 }
 
+// A free-living calibration's report shows its temperature term, held terms and sources, and
+// draws each observation's direction with the temperature term.
+TEST(Report, ShowsTheTemperatureTermHeldTermsAndSources) {
+  CalibrationFile f = golden();
+  f.temperature = TemperatureTerm{Vec3(0.8e-3, -1.1e-3, 0.45e-3), 27.5, Vec3(5e-5, 6e-5, 7e-5)};
+  f.fit.held = kHoldCrossAxis;
+  f.fit.model = "offset-scale-6";
+  f.sources = {CalibrationSource{"free-living", "wrist.cwa", 46556, 168.0}};
+  const std::string html = calibrationReportHtml(f, "x.icocal.json");
+  EXPECT_NE(html.find("a = S (v + O + K (T &minus; T0))"), std::string::npos);
+  EXPECT_NE(html.find("offset-scale-6"), std::string::npos);
+  EXPECT_NE(html.find("<td>Kx</td><td class=\"num\">0.800</td><td class=\"num\">&plusmn; "
+                      "0.050</td><td>mg/&deg;C</td>"),
+            std::string::npos)
+      << html;
+  EXPECT_NE(html.find("<td>T0</td><td class=\"num\">27.50</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>Sxy</td><td class=\"num\">0.002100</td><td class=\"num\">held, "
+                      "not fitted</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("Source: free-living recording"), std::string::npos);
+  EXPECT_NE(html.find("wrist.cwa, 46556 still epochs, 168.0 h"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace icocal
