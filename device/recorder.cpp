@@ -8,6 +8,8 @@
 #include <istream>
 #include <sstream>
 
+#include "core/model/number_text.hpp"
+
 namespace icocal {
 
 void CsvRecorder::FileCloser::operator()(std::FILE* f) const {
@@ -19,14 +21,13 @@ CsvRecorder::~CsvRecorder() = default;
 namespace {
 
 // One value: whole numbers without a fraction, others with enough digits to round-trip counts.
+// std::to_chars, not printf: the file must not depend on the locale (a decimal comma).
 void appendNumber(std::string& line, double v) {
-  char buf[64];
   if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e15) {
-    std::snprintf(buf, sizeof buf, "%.0f", v);
+    appendFixed(line, v, 0);
   } else {
-    std::snprintf(buf, sizeof buf, "%.9g", v);
+    appendGeneral(line, v, 9);
   }
-  line += buf;
 }
 
 }  // namespace
@@ -51,11 +52,12 @@ Result<CsvRecorder> CsvRecorder::create(const std::string& path, const DeviceInf
   if (!device.serial.empty()) std::fprintf(f, "# serial: %s\n", device.serial.c_str());
   if (!device.profile.empty()) std::fprintf(f, "# profile: %s\n", device.profile.c_str());
   std::fprintf(f, "# units: %s (t in s, temp in degC)\n", device.units.c_str());
-  std::fprintf(f, "# sensitivity_per_g: %.9g\n", device.input.sensitivity);
-  std::fprintf(f, "# zero: %.9g,%.9g,%.9g\n", device.input.zero.x(), device.input.zero.y(),
-               device.input.zero.z());
-  std::fprintf(f, "# range_g: %.9g\n", device.input.range_g);
-  std::fprintf(f, "# rate_hz: %.9g\n", device.rate_hz);
+  std::fprintf(f, "# sensitivity_per_g: %s\n", generalText(device.input.sensitivity, 9).c_str());
+  std::fprintf(f, "# zero: %s,%s,%s\n", generalText(device.input.zero.x(), 9).c_str(),
+               generalText(device.input.zero.y(), 9).c_str(),
+               generalText(device.input.zero.z(), 9).c_str());
+  std::fprintf(f, "# range_g: %s\n", generalText(device.input.range_g, 9).c_str());
+  std::fprintf(f, "# rate_hz: %s\n", generalText(device.rate_hz, 9).c_str());
   std::fprintf(f, with_temperature ? "t,x,y,z,temp,flags\n" : "t,x,y,z,flags\n");
   if (std::ferror(f))
     return Error{"cannot write recording '" + path + "': " + std::strerror(errno)};
@@ -68,9 +70,7 @@ Status CsvRecorder::write(std::span<const Sample> samples) {
   line.reserve(96);
   for (const Sample& s : samples) {
     line.clear();
-    char t[32];
-    std::snprintf(t, sizeof t, "%.6f", s.t);
-    line += t;
+    appendFixed(line, s.t, 6);
     for (double v : s.axes) {
       line += ',';
       appendNumber(line, v);
@@ -78,9 +78,7 @@ Status CsvRecorder::write(std::span<const Sample> samples) {
     if (with_temperature_) {
       line += ',';
       if (s.hasTemperature()) {
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%.3f", static_cast<double>(s.temperature));
-        line += buf;
+        appendFixed(line, static_cast<double>(s.temperature), 3);
       } else {
         line += "nan";
       }
