@@ -16,19 +16,16 @@
 #include <thread>
 
 #include "core/capture/durable.hpp"
+#include "core/model/number_text.hpp"
 
 namespace icocal {
 namespace {
 
-std::string format(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-
 // A float literal: the nearest float, 9 significant digits, always with a '.' or exponent.
+// Numbers go through std::to_chars (number_text.hpp), never printf: a header written under a
+// locale with a decimal comma would not compile.
 std::string floatLiteral(double v) {
-  std::string s = format("%.9g", double(static_cast<float>(v)));
+  std::string s = generalText(double(static_cast<float>(v)), 9);
   if (s.find_first_of(".en") == std::string::npos) s += ".0";
   return s + "f";
 }
@@ -87,10 +84,10 @@ std::string calibrationCHeader(const CalibrationFile& f, std::string_view prefix
   h += " * Calibrated:    " + commentSafe(f.created) + " (UTC), " +
        std::to_string(f.observations.size()) + " poses, " + std::string(toString(fit.method)) +
        " fit\n";
-  h += " * D-efficiency:  " + format("%.4f", fit.design.d_efficiency) +
-       "   G-efficiency: " + format("%.4f", fit.design.g_efficiency) + "\n";
-  h += " * Error of |a| - 1 g: " + format("%.2f", fit.error_before_mg) + " mg before, " +
-       format("%.2f", fit.error_after_mg) + " mg after (mean absolute)\n";
+  h += " * D-efficiency:  " + fixedText(fit.design.d_efficiency, 4) +
+       "   G-efficiency: " + fixedText(fit.design.g_efficiency, 4) + "\n";
+  h += " * Error of |a| - 1 g: " + fixedText(fit.error_before_mg, 2) + " mg before, " +
+       fixedText(fit.error_after_mg, 2) + " mg after (mean absolute)\n";
   h += " *\n";
   const bool with_k = f.temperature.has_value();
   if (with_k) {

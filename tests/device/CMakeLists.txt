@@ -11,6 +11,7 @@ add_executable(icocal_device_tests
   test_umockdev_usb.cpp
   test_axivity.cpp
   axivity_emulator.cpp
+  test_locale.cpp
 )
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
@@ -18,7 +19,8 @@ target_link_libraries(icocal_device_tests PRIVATE icocal_device GTest::gtest_mai
                       PkgConfig::UMOCKDEV)
 target_compile_definitions(icocal_device_tests
   PRIVATE ICOCAL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-          ICOCAL_PROFILE_DIR_FOR_TESTS="${PROJECT_SOURCE_DIR}/assets/profiles")
+          ICOCAL_PROFILE_DIR_FOR_TESTS="${PROJECT_SOURCE_DIR}/assets/profiles"
+          ICOCAL_CORE_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 if(TARGET icocal)
   target_compile_definitions(icocal_device_tests PRIVATE ICOCAL_CLI_FOR_TESTS="$<TARGET_FILE:icocal>")
   add_dependencies(icocal_device_tests icocal)
