@@ -50,7 +50,7 @@ std::vector<std::array<std::uint8_t, 64>> referenceReports(int count) {
 // thread drains the ring in batches, as a reader would.
 void BM_ReportParseAndQueue(benchmark::State& state) {
   const DeviceProfile profile = referenceProfile();
-  ReportParser parser(profile.report, 3200.0, -512, 511);
+  ReportParser parser(profile.report, 3200.0, profile.inputUnits());
   const auto reports = referenceReports(1024);
   SampleRing ring(1 << 16);
   std::vector<Sample> frames(parser.maxFrames()), drained(4096);
@@ -70,7 +70,7 @@ BENCHMARK(BM_ReportParseAndQueue);
 // The same with the consumer on another thread (the real arrangement: reader thread → session).
 void BM_ReportParseAndQueueTwoThreads(benchmark::State& state) {
   const DeviceProfile profile = referenceProfile();
-  ReportParser parser(profile.report, 3200.0, -512, 511);
+  ReportParser parser(profile.report, 3200.0, profile.inputUnits());
   const auto reports = referenceReports(1024);
   SampleRing ring(1 << 16);
   std::atomic<bool> done{false};

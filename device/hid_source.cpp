@@ -104,8 +104,7 @@ class HidSource final : public ImuSource {
       return opened;
     }
     profile_.describe(info_);
-    const auto [lo, hi] = profile_.countRange();
-    parser_.emplace(profile_.report, profile_.rate_hz, lo, hi);
+    parser_.emplace(profile_.report, profile_.rate_hz, profile_.inputUnits());
     setStatus(ConnectionStatus::Open);
     return Ok{};
   }

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cassert>
 
+#include "core/capture/saturation.hpp"
+
 namespace icocal {
 
 std::int64_t ReportParser::readField(const ReportField& field, const std::uint8_t* base) {
@@ -31,12 +33,8 @@ std::int64_t ReportParser::readField(const ReportField& field, const std::uint8_
   return 0;
 }
 
-ReportParser::ReportParser(const ReportLayout& layout, double rate_hz, double range_counts_lo,
-                           double range_counts_hi)
-    : layout_(layout),
-      rate_hz_(rate_hz > 0.0 ? rate_hz : 100.0),
-      saturate_lo_(range_counts_lo),
-      saturate_hi_(range_counts_hi) {
+ReportParser::ReportParser(const ReportLayout& layout, double rate_hz, const InputUnits& units)
+    : layout_(layout), rate_hz_(rate_hz > 0.0 ? rate_hz : 100.0), units_(units) {
   auto need = [&](const ReportField& f, int base) {
     if (f.present()) {
       required_bytes_ =
@@ -114,8 +112,8 @@ ReportOutcome ReportParser::parse(std::span<const std::uint8_t> report, double t
     bool saturated = false;
     for (int i = 0; i < 3; ++i) {
       const double v = raw[layout_.axis_order[i]];
-      saturated |= v <= saturate_lo_ || v >= saturate_hi_;
       s.axes[i] = layout_.axis_sign[i] * v;
+      saturated |= axisSaturated(s.axes[i], units_.zero[i], units_);
     }
     s.temperature = temperature;
     if (saturated) s.flags |= kSampleSaturated;

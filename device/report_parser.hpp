@@ -24,8 +24,9 @@ struct ReportOutcome {
 /// without one, the last frame gets the host time and earlier frames step back by 1 / rate.
 class ReportParser {
  public:
-  ReportParser(const ReportLayout& layout, double rate_hz, double range_counts_lo = -INFINITY,
-               double range_counts_hi = INFINITY);
+  /// `units` (the profile's zero, sensitivity and range) flag saturated frames by the rule of
+  /// core/capture/saturation.hpp; the default (no range) flags none.
+  ReportParser(const ReportLayout& layout, double rate_hz, const InputUnits& units = {});
 
   /// Parses one report received at host time t_host (s); writes up to maxFrames() samples.
   ReportOutcome parse(std::span<const std::uint8_t> report, double t_host, Sample* out);
@@ -41,7 +42,7 @@ class ReportParser {
  private:
   ReportLayout layout_;
   double rate_hz_;
-  double saturate_lo_, saturate_hi_;
+  InputUnits units_;
   std::size_t required_bytes_ = 0;
   std::uint64_t sequence_modulus_ = 0;
   bool have_sequence_ = false;

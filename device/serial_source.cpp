@@ -13,6 +13,7 @@
 
 #include <libserialport.h>
 
+#include "core/capture/saturation.hpp"
 #include "device/factories.hpp"
 #include "device/line_parser.hpp"
 #include "device/profile.hpp"
@@ -125,12 +126,7 @@ class SerialSource final : public ImuSource {
           }
         } else if (o.kind == LineKind::Sample) {
           if (!o.has_time) o.sample.t = t_host;
-          const double range = info_.input.range_g;
-          for (int i = 0; i < 3; ++i) {
-            const double g = (o.sample.axes[static_cast<std::size_t>(i)] - info_.input.zero[i]) /
-                             info_.input.sensitivity;
-            if (std::abs(g) >= range) o.sample.flags |= kSampleSaturated;
-          }
+          if (readingSaturated(o.sample, info_.input)) o.sample.flags |= kSampleSaturated;
           publish(o.sample);
         }
       }

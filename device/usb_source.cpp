@@ -78,8 +78,7 @@ class UsbSource final : public ImuSource {
       return opened;
     }
     profile_.describe(info_);
-    const auto [lo, hi] = profile_.countRange();
-    parser_.emplace(profile_.report, profile_.rate_hz, lo, hi);
+    parser_.emplace(profile_.report, profile_.rate_hz, profile_.inputUnits());
     if (libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG) && !hotplug_) {
       hotplug_ = libusb_hotplug_register_callback(ctx_, LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED,
                                                   LIBUSB_HOTPLUG_NO_FLAGS, info_.vid, info_.pid,

@@ -5,6 +5,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "core/capture/saturation.hpp"
+
 namespace icocal {
 
 namespace {
@@ -254,7 +256,7 @@ StillEvent StillnessDetector::push(const Sample& sample) {
 
   const Vec3 v =
       (Vec3(sample.axes[0], sample.axes[1], sample.axes[2]) - units_.zero) * inverse_sensitivity_;
-  if (sample.saturated() || v.cwiseAbs().maxCoeff() >= units_.range_g) {
+  if (sample.saturated() || readingSaturated(sample, units_)) {
     ++rejected_.saturated;
     ended = disturb(StillState::kSaturated, t) || ended;
     status_.last_g = v;

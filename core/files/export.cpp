@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "core/capture/durable.hpp"
+#include "core/capture/saturation.hpp"
 #include "core/model/number_text.hpp"
 
 namespace icocal {
@@ -437,7 +438,6 @@ Result<ApplySummary> writeRecordingCsv(RecordingReader& input, const std::string
                                     : nullptr;
   const double given_temperature = options.use.temperature_c;
   std::string refusal;  // set when a sample cannot be calibrated; stops the run
-  const double range = units.range_g;
   const double inverse_sensitivity = 1.0 / units.sensitivity;
   const bool micro = options.time_microseconds;
   ApplySummary summary;
@@ -469,7 +469,7 @@ Result<ApplySummary> writeRecordingCsv(RecordingReader& input, const std::string
       } else {
         a = calibration ? calibration->apply(v) : v;
       }
-      if (s.saturated() || v.cwiseAbs().maxCoeff() >= range) {
+      if (s.saturated() || readingSaturated(s, units)) {
         if (summary.saturated++ == 0)
           summary.first_saturated_line = b.lines.empty() ? summary.samples + 1 : b.lines[k];
       }

@@ -12,6 +12,7 @@
 #include <numbers>
 #include <vector>
 
+#include "core/capture/saturation.hpp"
 #include "core/capture/simulator.hpp"
 #include "core/capture/stillness.hpp"
 #include "core/files/recording.hpp"
@@ -133,6 +134,44 @@ TEST(Stillness, OutOfRangeWithoutTheFlagIsSaturatedToo) {
   EXPECT_EQ(d.rejected().saturated, 1u);
   EXPECT_EQ(d.status().state, StillState::kSaturated);
   EXPECT_EQ(toString(d.status().state), "saturated");
+}
+
+// One rule everywhere (core/capture/saturation.hpp): within one count of full scale. int16 at
+// 8192 counts/g and ±4 g tops out at 32767 counts = 3.99988 g, which is clipped.
+TEST(Stillness, TheInt16CeilingIsSaturated) {
+  InputUnits units;
+  units.sensitivity = 8192.0;
+  units.range_g = 4.0;
+  StillnessDetector d({}, units);
+  Sample s;
+  s.axes = {0.0, 0.0, 8192.0};
+  d.push(s);
+  EXPECT_EQ(d.rejected().saturated, 0u);
+  s.t = 0.01;
+  s.axes = {0.0, 32767.0, 0.0};
+  d.push(s);
+  EXPECT_EQ(d.rejected().saturated, 1u);
+  EXPECT_EQ(d.status().state, StillState::kSaturated);
+  s.t = 0.02;
+  s.axes = {-32768.0, 0.0, 0.0};
+  d.push(s);
+  EXPECT_EQ(d.rejected().saturated, 2u);
+
+  EXPECT_TRUE(axisSaturated(32767.0, 0.0, units));
+  EXPECT_TRUE(axisSaturated(-32768.0, 0.0, units));
+  EXPECT_FALSE(axisSaturated(32766.0, 0.0, units));
+  EXPECT_FALSE(axisSaturated(-32766.0, 0.0, units));
+  // An unsigned 16-bit ADC with its zero at 32768: 0 and 65535 are the rails.
+  units.zero = Vec3::Constant(32768.0);
+  EXPECT_TRUE(axisSaturated(65535.0, 32768.0, units));
+  EXPECT_TRUE(axisSaturated(0.0, 32768.0, units));
+  EXPECT_FALSE(axisSaturated(65534.0, 32768.0, units));
+  // Continuous units (g): there is no last count, the range itself is the limit.
+  InputUnits in_g;
+  in_g.sensitivity = 1.0;
+  in_g.range_g = 4.0;
+  EXPECT_FALSE(axisSaturated(3.9999, 0.0, in_g));
+  EXPECT_TRUE(axisSaturated(4.0, 0.0, in_g));
 }
 
 TEST(Stillness, NanRowsBackwardTimeAndGapsAreCountedNotFatal) {

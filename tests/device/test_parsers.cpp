@@ -17,9 +17,17 @@ DeviceProfile referenceHid() {
   return p.value();
 }
 
+// 10-bit counts at 256 counts/g, ±2 g: −512..511.
+InputUnits tenBitUnits() {
+  InputUnits u;
+  u.sensitivity = 256.0;
+  u.range_g = 2.0;
+  return u;
+}
+
 TEST(ReportParser, DecodesFramesTemperatureAndUniformTimes) {
   const DeviceProfile profile = referenceHid();
-  ReportParser parser(profile.report, 100.0, -512, 511);
+  ReportParser parser(profile.report, 100.0, tenBitUnits());
   std::vector<reference::Frame> frames = {{1, -2, 256}, {-300, 511, -512}, {7, 8, 9}};
   auto report = reference::encodeReport(40, frames, 2345);
   std::vector<Sample> out(parser.maxFrames());

@@ -90,9 +90,15 @@ TEST(SerialPty, MotionCalLinesWithGarbageSplitLinesAndAHangUp) {
   std::this_thread::sleep_for(30ms);
   pty.write(",50,-8192,0,0,0,0,0,0\n");
   pty.write("Raw:40000,0,0,0,0,0,0,0,0\n");  // beyond ±4 g at 8192/g: saturated
+  // The int16 ceiling, 32767/8192 = 3.99988 g < 4 g, is a clipped reading too; one count less
+  // is not.
+  pty.write("Raw:0,32767,0,0,0,0,0,0,0\nRaw:0,0,-32768,0,0,0,0,0,0\nRaw:32766,0,0,0,0,0,0,0,0\n");
 
-  const auto samples = testing::readAtLeast(serial, 4);
-  ASSERT_EQ(samples.size(), 4u);
+  const auto samples = testing::readAtLeast(serial, 7);
+  ASSERT_EQ(samples.size(), 7u);
+  EXPECT_TRUE(samples[4].saturated());
+  EXPECT_TRUE(samples[5].saturated());
+  EXPECT_FALSE(samples[6].saturated());
   EXPECT_EQ(samples[0].axes, (std::array<double, 3>{10, -20, 8192}));
   EXPECT_EQ(samples[1].axes, (std::array<double, 3>{30, -40, 8100}));
   EXPECT_EQ(samples[2].axes, (std::array<double, 3>{40, 50, -8192}));
@@ -112,7 +118,7 @@ TEST(SerialPty, MotionCalLinesWithGarbageSplitLinesAndAHangUp) {
   std::vector<Sample> after(8);
   EXPECT_EQ(serial.read(after), 0u);
   serial.stop();
-  EXPECT_EQ(serial.counters().samples, 4u);
+  EXPECT_EQ(serial.counters().samples, 7u);
 }
 
 TEST(SerialPty, PlainLinesNeedAProfileThatGivesTheirUnits) {

@@ -40,7 +40,13 @@ void check(const ReportOutcome& r, const Sample* out, std::size_t max_frames) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static ReportParser reference(referenceLayout(), 100.0, -512, 511);
+  static const InputUnits ten_bit = [] {
+    InputUnits u;
+    u.sensitivity = 256.0;
+    u.range_g = 2.0;
+    return u;
+  }();
+  static ReportParser reference(referenceLayout(), 100.0, ten_bit);
   std::vector<Sample> out(9);
   // Split the input into reports of varying length, so sequences and gaps are exercised.
   std::size_t at = 0;
@@ -73,7 +79,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     l.sequence = field(data[8], static_cast<std::uint8_t>(1 + 2 * (data[9] % 3)), l.length);
     if (data[10] & 1) l.frame_count = field(data[10], 1, l.length);
     l.report_id = (data[11] & 1) ? data[11] : -1;
-    ReportParser p(l, 1 + data[9], -100, 100);
+    InputUnits units;
+    units.sensitivity = 50.0;
+    units.range_g = 2.0;  // ±100 counts
+    ReportParser p(l, 1 + data[9], units);
     std::vector<Sample> frames(p.maxFrames());
     for (std::size_t i = 12; i + l.length <= size; i += static_cast<std::size_t>(l.length)) {
       check(p.parse(std::span(data + i, static_cast<std::size_t>(l.length)), 0.0, frames.data()),
