@@ -413,9 +413,19 @@ Result<DeviceProfile> parseProfile(std::string_view json_text, const std::string
 Result<DeviceProfile> loadProfile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{"cannot read device profile '" + path + "': " + std::strerror(errno)};
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseProfile(text.str(), path);
+  // The cap: a profile is a few kB; a larger file is not one, and is not read whole.
+  std::string text;
+  char buffer[1 << 14];
+  while (in.read(buffer, sizeof buffer), in.gcount() > 0) {
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxProfileBytes) {
+      return Error{"device profile '" + path + "' is larger than " +
+                   std::to_string(kMaxProfileBytes >> 10) +
+                   " KiB, far more than any profile (a few kB): it is not a device profile; "
+                   "move it out of the profile directory"};
+    }
+  }
+  return parseProfile(text, path);
 }
 
 const DeviceProfile* ProfileSet::find(Transport transport, std::uint16_t vid,

@@ -109,7 +109,10 @@ struct DeviceProfile {
 /// 'x.json': field `report.axes[1].offset` must be an integer in 0..63".
 Result<DeviceProfile> parseProfile(std::string_view json_text, const std::string& file_name);
 
-/// Reads and parses a profile file.
+/// The largest profile file read (a profile is a few kB).
+inline constexpr std::size_t kMaxProfileBytes = std::size_t{1} << 20;
+
+/// Reads and parses a profile file; refuses one over kMaxProfileBytes without reading it all.
 Result<DeviceProfile> loadProfile(const std::string& path);
 
 /// All profiles of a directory, and the files that were refused (with why).

@@ -41,7 +41,11 @@ void SessionKeeper::start(AppState& state) {
     if (reopened) {
       session_ = std::move(*reopened);
       const std::size_t n = session_.observations().size();
-      if (n > 0)
+      if (!session_.recoveryNote().empty())  // damaged lines skipped, the original kept
+        state.say(session_.recoveryNote() + " Reopened with " + std::to_string(n) +
+                      " captured pose" + (n == 1 ? "" : "s") + ".",
+                  20.0);
+      else if (n > 0)
         state.say("Reopened the last session with " + std::to_string(n) + " captured pose" +
                       (n == 1 ? "" : "s") + " (" + journal_path_ + ")",
                   10.0);
@@ -119,9 +123,10 @@ Status SessionKeeper::openSession(const std::string& path, AppState& state) {
   }
   session_.setMode(mode);
   const std::size_t n = session_.observations().size();
-  state.say("Opened the session of " + session_.device().name + " with " + std::to_string(n) +
+  state.say((session_.recoveryNote().empty() ? std::string() : session_.recoveryNote() + " ") +
+                "Opened the session of " + session_.device().name + " with " + std::to_string(n) +
                 " pose" + (n == 1 ? "" : "s"),
-            8.0);
+            session_.recoveryNote().empty() ? 8.0 : 20.0);
   return Ok{};
 }
 

@@ -7,11 +7,13 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include "core/capture/durable.hpp"
+#include "core/model/number_text.hpp"
 
 namespace icocal {
 
@@ -28,16 +30,67 @@ json number(double x) {
   return std::isfinite(x) ? json(x) : json(nullptr);
 }
 
-// Reads a field that must be a number (or null, read as `null_value`).
-Result<double> getNumber(const json& j, const char* key, double null_value, bool required) {
+// Field checks. Each error names the field, says what it must be and what it was; nothing is
+// cast before it is known to fit (nlohmann's get<int>() wraps 2^32 to 0).
+std::string shown(const json& v) {
+  std::string text = v.dump();
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  return text;
+}
+
+Error badField(const std::string& field, const std::string& must, const json& got) {
+  return Error{"field '" + field + "' must be " + must + " (got " + shown(got) + ")"};
+}
+
+// A number (or null, read as `null_value`), with lo <= x <= hi (or lo < x when lo_open).
+Result<double> getNumber(const json& j, const std::string& prefix, const char* key,
+                         double null_value, bool required, double lo = -INFINITY,
+                         double hi = INFINITY, bool lo_open = false) {
+  const std::string field = prefix + key;
   const auto it = j.find(key);
   if (it == j.end()) {
-    if (required) return Error{std::string("missing field '") + key + "'"};
+    if (required) return Error{"missing field '" + field + "'"};
     return null_value;
   }
   if (it->is_null()) return null_value;
-  if (!it->is_number()) return Error{std::string("field '") + key + "' is not a number"};
-  return it->get<double>();
+  if (!it->is_number()) return badField(field, "a number", *it);
+  const double x = it->get<double>();
+  const bool above = lo_open ? x > lo : x >= lo;
+  if (!std::isfinite(x) || !above || x > hi) {
+    auto text = [](double bound) {
+      std::string t;
+      appendShortest(t, bound);
+      return t;
+    };
+    std::string must;
+    if (lo_open) {
+      must = "greater than " + text(lo) + (hi == INFINITY ? "" : " and at most " + text(hi));
+    } else if (hi == INFINITY) {
+      must = "at least " + text(lo);
+    } else {
+      must = "in " + text(lo) + ".." + text(hi);
+    }
+    return badField(field, must, *it);
+  }
+  return x;
+}
+
+// An integer in lo..hi, read as int64 only after the JSON says it is one.
+Result<std::int64_t> getInteger(const json& j, const std::string& prefix, const char* key,
+                                std::int64_t lo, std::int64_t hi) {
+  const std::string field = prefix + key;
+  const auto it = j.find(key);
+  const std::string must = "an integer in " + std::to_string(lo) + ".." + std::to_string(hi);
+  if (it == j.end()) return Error{"missing field '" + field + "' (" + must + ")"};
+  if (it->is_number_unsigned()) {
+    const auto u = it->get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(hi)) return badField(field, must, *it);
+    return static_cast<std::int64_t>(u);
+  }
+  if (!it->is_number_integer()) return badField(field, must, *it);
+  const auto v = it->get<std::int64_t>();
+  if (v < lo || v > hi) return badField(field, must, *it);
+  return v;
 }
 
 Result<Vec3> getVec3(const json& j, const char* key) {
@@ -47,12 +100,23 @@ Result<Vec3> getVec3(const json& j, const char* key) {
   }
   Vec3 v;
   for (int i = 0; i < 3; ++i) {
-    if (!(*it)[static_cast<std::size_t>(i)].is_number()) {
-      return Error{std::string("field '") + key + "' is not an array of 3 numbers"};
+    const json& x = (*it)[static_cast<std::size_t>(i)];
+    if (!x.is_number() || !std::isfinite(x.get<double>())) {
+      return badField(std::string(key) + "[" + std::to_string(i) + "]", "a finite number", x);
     }
-    v[i] = (*it)[static_cast<std::size_t>(i)].get<double>();
+    v[i] = x.get<double>();
   }
   return v;
+}
+
+Result<int> getTarget(const json& j, const char* key) {
+  auto t = getInteger(j, "", key, kFreePose, kTargetCount - 1);
+  if (!t) {
+    return Error{std::string("field '") + key + "' must be -1 (a free pose) or 0.." +
+                 std::to_string(kTargetCount - 1) + " (a target)" +
+                 (j.contains(key) ? " (got " + shown(j[key]) + ")" : " and is missing")};
+  }
+  return static_cast<int>(*t);
 }
 
 std::string getString(const json& j, const char* key) {
@@ -89,32 +153,35 @@ Result<Observation> observationFromJson(const json& j) {
     const json& row = (*cov)[r];
     if (!row.is_array() || row.size() != 3) return Error{"field 'covariance' is not a 3×3 array"};
     for (std::size_t c = 0; c < 3; ++c) {
-      if (!row[c].is_number()) return Error{"field 'covariance' is not a 3×3 array"};
-      o.covariance(static_cast<int>(r), static_cast<int>(c)) = row[c].get<double>();
+      const std::string field = "covariance[" + std::to_string(r) + "][" + std::to_string(c) + "]";
+      if (!row[c].is_number() || !std::isfinite(row[c].get<double>())) {
+        return badField(field, "a finite number", row[c]);
+      }
+      const double x = row[c].get<double>();
+      if (r == c && x < 0.0) return badField(field, "at least 0 (a variance)", row[c]);
+      o.covariance(static_cast<int>(r), static_cast<int>(c)) = x;
     }
   }
-  const auto samples = j.find("samples");
-  if (samples == j.end() || !samples->is_number_unsigned()) {
-    return Error{"field 'samples' is not a count"};
-  }
-  o.samples = samples->get<std::size_t>();
-  auto t0 = getNumber(j, "t_start", NAN, true);
-  auto t1 = getNumber(j, "t_end", NAN, true);
-  auto temp = getNumber(j, "temperature", NAN, false);
+  // Up to 2^53: a count that a double (and so any JSON reader) holds exactly.
+  auto samples = getInteger(j, "", "samples", 0, std::int64_t{1} << 53);
+  if (!samples) return samples.error();
+  o.samples = static_cast<std::size_t>(*samples);
+  auto t0 = getNumber(j, "", "t_start", NAN, true);
+  auto t1 = getNumber(j, "", "t_end", NAN, true);
+  auto temp = getNumber(j, "", "temperature", NAN, false, -273.15, 1000.0);
   if (!t0) return t0.error();
   if (!t1) return t1.error();
   if (!temp) return temp.error();
+  if (*t1 < *t0) {
+    return Error{"field 't_end' (" + shown(j["t_end"]) + ") is before 't_start' (" +
+                 shown(j["t_start"]) + ")"};
+  }
   o.t_start = *t0;
   o.t_end = *t1;
   o.temperature = *temp;
-  const auto target = j.find("target");
-  if (target == j.end() || !target->is_number_integer()) {
-    return Error{"field 'target' is not an integer"};
-  }
-  o.target = target->get<int>();
-  if (o.target != kFreePose && (o.target < 0 || o.target >= kTargetCount)) {
-    return Error{"field 'target' is not -1 (free) or 0..11"};
-  }
+  auto target = getTarget(j, "target");
+  if (!target) return target.error();
+  o.target = *target;
   return o;
 }
 
@@ -195,50 +262,58 @@ json toJson(const SessionOptions& o) {
 Result<SessionOptions> sessionOptionsFromJson(const json& j) {
   if (!j.is_object()) return Error{"the settings are not a JSON object"};
   SessionOptions o;
-  // Each number: present → read; absent → the default (files from older versions).
-  auto read = [](const json& obj, const char* key, double& into) -> Status {
-    if (!obj.is_object()) return Ok{};
-    auto r = getNumber(obj, key, into, false);
-    if (!r) return r.error();
-    into = *r;
-    return Ok{};
-  };
   const json empty = json::object();
-  const json& s = j.contains("stillness") ? j["stillness"] : empty;
-  const json& f = j.contains("fit") ? j["fit"] : empty;
-  const json& v = j.contains("verdict") ? j["verdict"] : empty;
-  double max_iterations = o.fit.max_iterations;
-  for (auto st :
-       {read(s, "window_s", o.stillness.window_s), read(s, "max_sd_g", o.stillness.max_sd_g),
-        read(s, "hold_s", o.stillness.hold_s), read(s, "max_gap_s", o.stillness.max_gap_s),
-        read(s, "onset_trim_s", o.stillness.onset_trim_s),
-        read(j, "target_tolerance_deg", o.target_tolerance_deg),
-        read(j, "uncalibrated_tolerance_deg", o.uncalibrated_tolerance_deg),
-        read(f, "max_iterations", max_iterations),
-        read(f, "pose_model_error_g", o.fit.pose_model_error_g),
-        read(v, "max_temperature_span_c", o.verdict.max_temperature_span_c),
-        read(v, "outlier_family_alpha", o.verdict.outliers.family_alpha),
-        read(v, "outlier_prior_dof", o.verdict.outliers.prior_dof),
-        read(f, "tolerance", o.fit.tolerance), read(f, "fallback_sigma_g", o.fit.fallback_sigma_g),
-        read(v, "min_d_efficiency", o.verdict.min_d_efficiency),
-        read(v, "max_residual_rms_mg", o.verdict.max_residual_rms_mg),
-        read(v, "max_scale_stderr", o.verdict.max_scale_stderr),
-        read(v, "max_offset_stderr_g", o.verdict.max_offset_stderr_g)}) {
-    if (!st) return Error{"settings: " + st.error().message};
+  auto section = [&](const char* key) -> const json& {
+    const auto it = j.find(key);
+    return it != j.end() && it->is_object() ? *it : empty;
+  };
+  const json& s = section("stillness");
+  const json& f = section("fit");
+  const json& v = section("verdict");
+  // Each number: present → read and range-checked; absent → the default (older files).
+  constexpr double kInf = INFINITY;
+  struct Field {
+    const json& obj;
+    const char* prefix;
+    const char* key;
+    double& into;
+    double lo, hi;
+    bool lo_open;
+  };
+  const Field fields[] = {
+      {s, "settings.stillness.", "window_s", o.stillness.window_s, 0.0, 60.0, true},
+      {s, "settings.stillness.", "max_sd_g", o.stillness.max_sd_g, 0.0, 1.0, true},
+      {s, "settings.stillness.", "hold_s", o.stillness.hold_s, 0.0, 3600.0, true},
+      {s, "settings.stillness.", "max_gap_s", o.stillness.max_gap_s, 0.0, 3600.0, true},
+      {s, "settings.stillness.", "onset_trim_s", o.stillness.onset_trim_s, 0.0, 60.0, false},
+      {j, "settings.", "target_tolerance_deg", o.target_tolerance_deg, 0.0, 180.0, true},
+      {j, "settings.", "uncalibrated_tolerance_deg", o.uncalibrated_tolerance_deg, 0.0, 180.0,
+       true},
+      {f, "settings.fit.", "tolerance", o.fit.tolerance, 0.0, 1.0, true},
+      {f, "settings.fit.", "fallback_sigma_g", o.fit.fallback_sigma_g, 0.0, 1.0, true},
+      {f, "settings.fit.", "pose_model_error_g", o.fit.pose_model_error_g, 0.0, 0.1, false},
+      {v, "settings.verdict.", "max_temperature_span_c", o.verdict.max_temperature_span_c, 0.0,
+       kInf, false},
+      {v, "settings.verdict.", "outlier_family_alpha", o.verdict.outliers.family_alpha, 0.0, 0.5,
+       true},
+      {v, "settings.verdict.", "outlier_prior_dof", o.verdict.outliers.prior_dof, 0.0, kInf, false},
+      {v, "settings.verdict.", "min_d_efficiency", o.verdict.min_d_efficiency, 0.0, 1.0, false},
+      {v, "settings.verdict.", "max_residual_rms_mg", o.verdict.max_residual_rms_mg, 0.0, kInf,
+       true},
+      {v, "settings.verdict.", "max_scale_stderr", o.verdict.max_scale_stderr, 0.0, kInf, true},
+      {v, "settings.verdict.", "max_offset_stderr_g", o.verdict.max_offset_stderr_g, 0.0, kInf,
+       true},
+  };
+  for (const Field& field : fields) {
+    auto r = getNumber(field.obj, field.prefix, field.key, field.into, false, field.lo, field.hi,
+                       field.lo_open);
+    if (!r) return r.error();
+    field.into = *r;
   }
-  if (!(max_iterations >= 1 && max_iterations <= 1e6)) {
-    return Error{"settings: fit.max_iterations must be 1..1000000"};
-  }
-  o.fit.max_iterations = static_cast<int>(max_iterations);
-  if (!(o.fit.pose_model_error_g >= 0.0 && o.fit.pose_model_error_g < 0.1) ||
-      !(o.verdict.outliers.family_alpha > 0.0 && o.verdict.outliers.family_alpha < 0.5) ||
-      !(o.verdict.outliers.prior_dof >= 0.0)) {
-    return Error{
-        "settings: fit.pose_model_error_g must be 0..0.1 g, verdict.outlier_family_alpha "
-        "0..0.5 and verdict.outlier_prior_dof ≥ 0"};
-  }
-  if (!(o.stillness.window_s > 0.0 && o.stillness.hold_s > 0.0 && o.stillness.max_sd_g > 0.0)) {
-    return Error{"settings: the stillness window, hold time and threshold must be positive"};
+  if (f.contains("max_iterations")) {
+    auto n = getInteger(f, "settings.fit.", "max_iterations", 1, 1000000);
+    if (!n) return n.error();
+    o.fit.max_iterations = static_cast<int>(*n);
   }
   const std::string mode = getString(j, "mode");
   if (mode == "manual")
@@ -246,14 +321,17 @@ Result<SessionOptions> sessionOptionsFromJson(const json& j) {
   else if (mode == "auto" || mode.empty())
     o.mode = CaptureMode::kAuto;
   else
-    return Error{"settings: unknown capture mode '" + mode + "'"};
+    return Error{"field 'settings.mode' must be \"auto\" or \"manual\" (got \"" + mode + "\")"};
   const std::string method = getString(f, "method");
   if (!method.empty()) {
     const auto m = parseFitMethod(method);
-    if (!m) return Error{"settings: unknown fit method '" + method + "'"};
+    if (!m) return Error{"field 'settings.fit.method': unknown fit method '" + method + "'"};
     o.fit.method = *m;
   }
-  if (v.is_object() && v.contains("reject_outliers") && v["reject_outliers"].is_boolean()) {
+  if (v.contains("reject_outliers")) {
+    if (!v["reject_outliers"].is_boolean()) {
+      return badField("settings.verdict.reject_outliers", "true or false", v["reject_outliers"]);
+    }
     o.verdict.reject_outliers = v["reject_outliers"].get<bool>();
   }
   return o;
@@ -348,12 +426,36 @@ Status Journal::write(const JournalEntry& entry) {
   return writeLine(j.dump() + "\n");
 }
 
-Result<JournalContents> Journal::read(const std::string& path) {
+std::string JournalContents::damageSummary() const {
+  if (damaged_lines == 0) return {};
+  return std::to_string(damaged_lines) + " damaged line" + (damaged_lines == 1 ? "" : "s") +
+         " skipped (the first, line " + std::to_string(first_damaged_line) + ": " + first_damage +
+         "); every intact line before and after it was kept. If a lost line was an undo, a retake "
+         "or a clear, check the poses";
+}
+
+namespace {
+
+// Reads a session file; `intact` (when given) receives the text of every line kept, header
+// first, each with its line end.
+Result<JournalContents> readJournal(const std::string& path, std::vector<std::string>* intact) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{"Could not open the session file " + path + ": " + systemError() + "."};
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  // The cap: a session file of 12 poses is about 10 kB; one far larger is not a session.
+  std::string text;
+  {
+    char buffer[1 << 16];
+    while (in.read(buffer, sizeof buffer), in.gcount() > 0) {
+      text.append(buffer, static_cast<std::size_t>(in.gcount()));
+      if (text.size() > kMaxJournalBytes) {
+        return Error{"The session file " + path + " is larger than " +
+                     std::to_string(kMaxJournalBytes >> 20) +
+                     " MiB, far more than any session (12 poses take about 10 kB): it is not "
+                     "an icocal session file. It was not read or changed; move it away to "
+                     "start a new session."};
+      }
+    }
+  }
   JournalContents contents;
   std::size_t pos = 0;
   std::size_t line_number = 0;
@@ -373,56 +475,120 @@ Result<JournalContents> Journal::read(const std::string& path) {
       break;
     }
     json j = json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (j.is_discarded() || !j.is_object()) {
-      return Error{"The session file " + where +
-                   " is not a JSON object; the file is damaged "
-                   "there (the poses before it are intact)."};
-    }
     if (!have_header) {
-      if (getString(j, "format") != kJournalFormat) {
+      if (j.is_discarded() || !j.is_object() || getString(j, "format") != kJournalFormat) {
         return Error{"The file " + path +
                      " is not an icocal session file (its first line has "
                      "no \"format\": \"icocal-session\")."};
       }
       const auto version = j.find("version");
-      if (version == j.end() || !version->is_number_integer() ||
-          version->get<int>() > kJournalVersion) {
-        return Error{"The session file " + path +
-                     " is of a newer version than this icocal "
-                     "reads; update icocal."};
+      if (version == j.end() || !version->is_number_integer() || version->get<double>() < 1 ||
+          version->get<double>() > kJournalVersion) {
+        return Error{"The session file " + path + " is of version " +
+                     (version == j.end() ? std::string("(none)") : shown(*version)) +
+                     "; this icocal reads version " + std::to_string(kJournalVersion) +
+                     " (a newer one needs a newer icocal)."};
       }
       auto device = sensorIdentityFromJson(j.value("device", json::object()));
-      if (!device) return Error{where + ": " + device.error().message};
+      if (!device) return Error{where + " (the header): " + device.error().message};
       auto options = sessionOptionsFromJson(j.value("settings", json::object()));
-      if (!options) return Error{where + ": " + options.error().message};
+      if (!options) return Error{where + " (the header): " + options.error().message};
       contents.device = std::move(*device);
       contents.options = *options;
       have_header = true;
+      if (intact) intact->push_back(line + "\n");
       continue;
     }
-    JournalEntry e;
-    const std::string op = getString(j, "op");
-    if (op == "capture") {
-      auto o = observationFromJson(j.value("observation", json()));
-      if (!o) return Error{where + ": " + o.error().message};
-      e.op = JournalEntry::Op::kCapture;
-      e.observation = *o;
-    } else if (op == "undo") {
-      e.op = JournalEntry::Op::kUndo;
-    } else if (op == "retake") {
-      e.op = JournalEntry::Op::kRetake;
-      const auto t = j.find("target");
-      if (t == j.end() || !t->is_number_integer()) return Error{where + ": retake without target"};
-      e.target = t->get<int>();
-    } else if (op == "clear") {
-      e.op = JournalEntry::Op::kClear;
-    } else {
-      return Error{where + ": unknown operation '" + op + "'"};
+    // Every later line is one self-contained change: a damaged one is skipped and counted,
+    // and the lines after it still read.
+    auto entry = [&]() -> Result<JournalEntry> {
+      if (j.is_discarded() || !j.is_object()) return Error{"not a JSON object"};
+      JournalEntry e;
+      const std::string op = getString(j, "op");
+      if (op == "capture") {
+        auto o = observationFromJson(j.value("observation", json()));
+        if (!o) return Error{"observation: " + o.error().message};
+        e.op = JournalEntry::Op::kCapture;
+        e.observation = *o;
+      } else if (op == "undo") {
+        e.op = JournalEntry::Op::kUndo;
+      } else if (op == "retake") {
+        e.op = JournalEntry::Op::kRetake;
+        auto t = getTarget(j, "target");
+        if (!t) return Error{"retake: " + t.error().message};
+        e.target = *t;
+      } else if (op == "clear") {
+        e.op = JournalEntry::Op::kClear;
+      } else {
+        return Error{"unknown operation '" + op + "'"};
+      }
+      return e;
+    }();
+    if (!entry) {
+      if (contents.damaged_lines++ == 0) {
+        contents.first_damaged_line = line_number;
+        contents.first_damage = entry.error().message;
+      }
+      continue;
     }
-    contents.entries.push_back(std::move(e));
+    contents.entries.push_back(std::move(*entry));
+    if (intact) intact->push_back(line + "\n");
   }
   if (!have_header) return Error{"The session file " + path + " is empty (no header line)."};
   return contents;
+}
+
+}  // namespace
+
+Result<JournalContents> Journal::read(const std::string& path) {
+  return readJournal(path, nullptr);
+}
+
+Result<std::string> Journal::setAsideDamaged(const std::string& path) {
+  std::vector<std::string> intact;
+  auto contents = readJournal(path, &intact);
+  if (!contents) return contents.error();
+  // The original stays, under a name of its own; a hard link, so it is never copied or lost.
+  std::string kept;
+  for (int n = 1;; ++n) {
+    kept = path + ".damaged-" + std::to_string(n);
+    if (::link(path.c_str(), kept.c_str()) == 0) break;
+    if (errno != EEXIST || n >= 1000) {
+      return Error{"Could not keep the damaged session file " + path + " as " + kept + ": " +
+                   systemError() + "; it was not changed."};
+    }
+  }
+  // The intact lines into a new file, made durable, then renamed over the damaged one.
+  const std::string tmp = path + ".recovered.tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    return Error{"Could not write the recovered session file " + tmp + ": " + systemError() +
+                 "; the damaged file " + path + " was not changed."};
+  }
+  bool ok = true;
+  for (const std::string& line : intact) {
+    const char* p = line.data();
+    std::size_t left = line.size();
+    while (ok && left > 0) {
+      const ssize_t n = ::write(fd, p, left);
+      if (n < 0 && errno == EINTR) continue;
+      ok = n > 0;
+      if (ok) {
+        p += n;
+        left -= static_cast<std::size_t>(n);
+      }
+    }
+  }
+  ok = ok && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = systemError();
+    ::unlink(tmp.c_str());
+    return Error{"Could not write the recovered session file: " + why + "; the damaged file " +
+                 path + " was not changed."};
+  }
+  syncParentDirectory(path);
+  return kept;
 }
 
 }  // namespace icocal

@@ -41,7 +41,18 @@ struct JournalContents {
   /// A last line cut short (the process died while writing it): ignored, and removed when
   /// the file is reopened for appending. It was never a completed capture.
   bool truncated_last_line = false;
+  /// Complete lines after the header that could not be read (not JSON, an unknown operation,
+  /// a field out of range): skipped and counted; every intact line before and after them is
+  /// read, each line being one self-contained change.
+  std::size_t damaged_lines = 0;
+  std::size_t first_damaged_line = 0;  ///< line number of the first of them (0 when none)
+  std::string first_damage;            ///< what was wrong with it, naming the field
+  /// For the user: how many lines were lost and why ("" when none were).
+  std::string damageSummary() const;
 };
+
+/// The largest session file read: 12 poses take about 10 kB, so 16 MiB is no session.
+inline constexpr std::size_t kMaxJournalBytes = std::size_t{16} << 20;
 
 /// JSON of the types the journal stores. Doubles keep round-trip precision; NaN and ±Inf
 /// (unknown temperature, unlimited range) are written as null and read back as such.
@@ -61,9 +72,12 @@ class Journal {
                                                  const SessionOptions& options);
   /// Opens an existing session file for appending (cutting off a truncated last line).
   static Result<std::unique_ptr<Journal>> append(const std::string& path);
-  /// Reads a whole session file. Refuses a missing file, a wrong header, or a corrupt line
-  /// other than a truncated last one, naming the line.
+  /// Reads a whole session file. Refuses a missing file, one over kMaxJournalBytes, or a
+  /// wrong header (naming the field); skips and counts damaged lines after the header.
   static Result<JournalContents> read(const std::string& path);
+  /// Rewrites a session file that has damaged lines with only its intact ones, keeping the
+  /// original, unchanged, as `PATH.damaged-N` (returned). Changes nothing on failure.
+  static Result<std::string> setAsideDamaged(const std::string& path);
 
   ~Journal();
   Journal(const Journal&) = delete;

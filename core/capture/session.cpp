@@ -102,6 +102,13 @@ Result<Session> Session::reopen(const std::string& path) {
         break;
     }
   }
+  if (contents->damaged_lines > 0) {
+    auto kept = Journal::setAsideDamaged(path);
+    if (!kept) return kept.error();
+    session.recovery_note_ = "The session file " + path +
+                             " was damaged: " + contents->damageSummary() +
+                             ". The damaged original is kept as " + *kept + ".";
+  }
   auto journal = Journal::append(path);
   if (!journal) return journal.error();
   session.journal_ = std::move(*journal);

@@ -179,8 +179,12 @@ class Session {
   /// Starts journaling to a new session file (refuses an existing one: reopen() it).
   Status startJournal(const std::string& path);
   /// Reopens a session file: device, settings and every captured pose restored exactly;
-  /// further captures are appended to it.
+  /// further captures are appended to it. A file with damaged lines is recovered: its
+  /// intact lines are replayed, the original is kept as PATH.damaged-N and the session file
+  /// is rewritten with the intact lines only; recoveryNote() says what was lost.
   static Result<Session> reopen(const std::string& path);
+  /// What reopen() recovered from a damaged file, for the user ("" when it was intact).
+  const std::string& recoveryNote() const { return recovery_note_; }
 
   /// Feeds one raw sample. In auto mode, captures when a still hold is at a target.
   /// Returns true when this sample caused a capture.
@@ -232,6 +236,7 @@ class Session {
   std::vector<Observation> observations_;
   std::unique_ptr<Journal> journal_;
   SessionSnapshot snapshot_;
+  std::string recovery_note_;
   std::uint64_t received_ = 0;
   std::uint64_t checked_revision_ = 0;      // poses revision at the last auto-capture check
   std::optional<std::size_t> run_capture_;  // index of the pose taken from the current run

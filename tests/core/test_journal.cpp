@@ -164,6 +164,67 @@ TEST(JournalJson, FieldsOutOfRangeAreRefusedNotCast) {
   EXPECT_FALSE(observationFromJson(obs));
 }
 
+// Every field is range-checked before it is cast, and the error names it.
+TEST(JournalJson, EveryFieldIsRangeCheckedAndNamed) {
+  auto message = [](const auto& result) {
+    return result ? std::string("(accepted)") : result.error().message;
+  };
+  nlohmann::json obs = toJson(Observation{});
+  obs["target"] = 4294967296.0;  // as a double
+  EXPECT_NE(message(observationFromJson(obs)).find("field 'target'"), std::string::npos);
+  obs["target"] = std::uint64_t{4294967296};  // 2^32: get<int>() gives 0, a valid target
+  EXPECT_NE(message(observationFromJson(obs)).find("field 'target'"), std::string::npos);
+  obs = toJson(Observation{});
+  obs["samples"] = std::uint64_t{1} << 60;
+  EXPECT_NE(message(observationFromJson(obs)).find("field 'samples'"), std::string::npos);
+  obs = toJson(Observation{});
+  obs["covariance"][0][0] = -1e-6;
+  EXPECT_NE(message(observationFromJson(obs)).find("covariance[0][0]"), std::string::npos);
+  obs = toJson(Observation{});
+  obs["t_start"] = 5.0;
+  obs["t_end"] = 1.0;
+  EXPECT_NE(message(observationFromJson(obs)).find("'t_end'"), std::string::npos);
+
+  nlohmann::json device = toJson(SensorIdentity{});
+  device["sensitivity"] = -256;
+  EXPECT_EQ(message(sensorIdentityFromJson(device)),
+            "field 'device.sensitivity' must be greater than 0 (got -256)");
+  device = toJson(SensorIdentity{});
+  device["vid"] = std::uint64_t{65536} + 0x1209;  // would wrap to 0x1209 as uint16
+  EXPECT_NE(message(sensorIdentityFromJson(device)).find("field 'device.vid'"), std::string::npos);
+  device = toJson(SensorIdentity{});
+  device["rate_hz"] = -100;
+  EXPECT_NE(message(sensorIdentityFromJson(device)).find("'device.rate_hz'"), std::string::npos);
+
+  const std::pair<const char*, const char*> bad[] = {
+      {"/fit/fallback_sigma_g", "settings.fit.fallback_sigma_g"},
+      {"/target_tolerance_deg", "settings.target_tolerance_deg"},
+      {"/uncalibrated_tolerance_deg", "settings.uncalibrated_tolerance_deg"},
+      {"/stillness/max_sd_g", "settings.stillness.max_sd_g"},
+      {"/stillness/max_gap_s", "settings.stillness.max_gap_s"},
+      {"/outlier_factor", "settings.outlier_factor"},
+      {"/fit/tolerance", "settings.fit.tolerance"},
+      {"/verdict/max_scale_stderr", "settings.verdict.max_scale_stderr"},
+  };
+  for (const auto& [pointer, name] : bad) {
+    for (double value : {0.0, -1.0}) {
+      nlohmann::json settings = toJson(SessionOptions{});
+      settings[nlohmann::json::json_pointer(pointer)] = value;
+      EXPECT_NE(message(sessionOptionsFromJson(settings)).find(std::string("field '") + name),
+                std::string::npos)
+          << pointer << " = " << value;
+    }
+  }
+  nlohmann::json settings = toJson(SessionOptions{});
+  settings["fit"]["max_iterations"] = std::uint64_t{4294967297};  // wraps to 1 as int
+  EXPECT_NE(message(sessionOptionsFromJson(settings)).find("settings.fit.max_iterations"),
+            std::string::npos);
+  settings = toJson(SessionOptions{});
+  settings["verdict"]["min_d_efficiency"] = 1.5;
+  EXPECT_NE(message(sessionOptionsFromJson(settings)).find("settings.verdict.min_d_efficiency"),
+            std::string::npos);
+}
+
 TEST_F(JournalTest, ReopeningRestoresTheSessionExactly) {
   const auto sensor = SimulatedSensor::adxl345(31);
   TourOptions options;
@@ -246,6 +307,111 @@ TEST_F(JournalTest, ATruncatedLastLineIsIgnoredAndRepairedOnAppend) {
   EXPECT_EQ(after->entries.size(), 2u);
 }
 
+std::string slurp(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Replaces line `number` (1 = the header) of a file.
+void replaceLine(const std::string& file, std::size_t number, const std::string& with) {
+  std::istringstream in(slurp(file));
+  std::string out, line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) out += (n == number ? with : line) + "\n";
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << out;
+}
+
+Observation poseAt(int target, double x) {
+  Observation o;
+  o.mean = Vec3(x, 0.25, 0.5);
+  o.covariance = Mat3::Identity() * 1e-8;
+  o.samples = 50;
+  o.t_start = x;
+  o.t_end = x + 2.0;
+  o.target = target;
+  return o;
+}
+
+TEST_F(JournalTest, ADamagedMiddleLineLosesOnlyThatLine) {
+  const std::string file = path("damaged.jsonl");
+  {
+    Session session;
+    ASSERT_TRUE(session.startJournal(file));
+    for (int k = 0; k < 4; ++k) ASSERT_TRUE(session.addObservation(poseAt(k, 0.1 * k)));
+  }
+  replaceLine(file, 3, "{\"op\":\"capture\",\"observation\":{\"mean\":[0.1,0.2");  // cut
+  const std::string damaged = slurp(file);
+
+  auto read = Journal::read(file);
+  ASSERT_TRUE(read) << read.error().message;
+  EXPECT_EQ(read->entries.size(), 3u);
+  EXPECT_EQ(read->damaged_lines, 1u);
+  EXPECT_EQ(read->first_damaged_line, 3u);
+
+  auto r = Session::reopen(file);
+  ASSERT_TRUE(r) << r.error().message;
+  ASSERT_EQ(r->observations().size(), 3u);  // the poses before and after the damaged line
+  EXPECT_EQ(r->observations()[0].target, 0);
+  EXPECT_EQ(r->observations()[1].target, 2);
+  EXPECT_EQ(r->observations()[2].target, 3);
+  const std::string& note = r->recoveryNote();
+  EXPECT_NE(note.find("1 damaged line skipped"), std::string::npos) << note;
+  EXPECT_NE(note.find("line 3"), std::string::npos) << note;
+  EXPECT_NE(note.find(file + ".damaged-1"), std::string::npos) << note;
+  // The original is kept byte for byte; the session file now reads clean and takes appends.
+  EXPECT_EQ(slurp(file + ".damaged-1"), damaged);
+  ASSERT_TRUE(r->addObservation(poseAt(5, 0.9)));
+  auto again = Journal::read(file);
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(again->damaged_lines, 0u);
+  EXPECT_EQ(again->entries.size(), 4u);
+  auto reopened = Session::reopen(file);
+  ASSERT_TRUE(reopened);
+  EXPECT_EQ(reopened->observations().size(), 4u);
+  EXPECT_TRUE(reopened->recoveryNote().empty());
+}
+
+TEST_F(JournalTest, AnOutOfRangeFieldInALineIsNamedAndOnlyThatLineIsLost) {
+  const std::string file = path("range.jsonl");
+  {
+    Session session;
+    ASSERT_TRUE(session.startJournal(file));
+    for (int k = 0; k < 3; ++k) ASSERT_TRUE(session.addObservation(poseAt(k, 0.1 * k)));
+  }
+  // 2^32 + 3: get<int>() would wrap it to 3, a valid target.
+  std::string line = toJson(poseAt(1, 0.1)).dump();
+  line.replace(line.find("\"target\":1"), 10, "\"target\":4294967299");
+  replaceLine(file, 3, "{\"op\":\"capture\",\"observation\":" + line + "}");
+  auto read = Journal::read(file);
+  ASSERT_TRUE(read) << read.error().message;
+  EXPECT_EQ(read->entries.size(), 2u);
+  EXPECT_EQ(read->damaged_lines, 1u);
+  EXPECT_NE(read->first_damage.find("field 'target'"), std::string::npos) << read->first_damage;
+  EXPECT_NE(read->first_damage.find("4294967299"), std::string::npos) << read->first_damage;
+}
+
+TEST_F(JournalTest, AHugeFileIsRefusedUnreadAndUnchanged) {
+  const std::string file = path("huge.jsonl");
+  {
+    Session session;
+    ASSERT_TRUE(session.startJournal(file));
+  }
+  {
+    std::ofstream out(file, std::ios::app | std::ios::binary);
+    const std::string undo = "{\"op\":\"undo\"}\n";
+    std::string block;
+    while (block.size() < (1u << 20)) block += undo;
+    for (std::size_t written = 0; written <= kMaxJournalBytes; written += block.size())
+      out << block;
+  }
+  const auto size = fs::file_size(file);
+  auto r = Session::reopen(file);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("larger than 16 MiB"), std::string::npos) << r.error().message;
+  EXPECT_EQ(fs::file_size(file), size);
+}
+
 TEST_F(JournalTest, ADamagedOrForeignFileIsRefusedWithTheLine) {
   const std::string file = path("bad.jsonl");
   Session session;
@@ -255,8 +421,25 @@ TEST_F(JournalTest, ADamagedOrForeignFileIsRefusedWithTheLine) {
   ASSERT_TRUE(session.addObservation(o));
   { std::ofstream(file, std::ios::app) << "garbage\n{\"op\":\"undo\"}\n"; }
   auto r = Session::reopen(file);
-  ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("line 3"), std::string::npos) << r.error().message;
+  ASSERT_TRUE(r) << r.error().message;  // the garbage line is skipped, the undo after it kept
+  EXPECT_EQ(r->observations().size(), 0u);
+  EXPECT_NE(r->recoveryNote().find("line 3: not a JSON object"), std::string::npos)
+      << r->recoveryNote();
+  // A damaged header cannot be recovered: refused, naming the field.
+  const std::string bad_header = path("bad-header.jsonl");
+  {
+    Session s2;
+    ASSERT_TRUE(s2.startJournal(bad_header));
+  }
+  std::string header = slurp(bad_header);
+  header.replace(header.find("\"fallback_sigma_g\":0.004"), 24, "\"fallback_sigma_g\":0");
+  std::ofstream(bad_header, std::ios::trunc) << header;
+  auto h = Session::reopen(bad_header);
+  ASSERT_FALSE(h);
+  EXPECT_NE(h.error().message.find("line 1 (the header): field 'settings.fit.fallback_sigma_g' "
+                                   "must be greater than 0 and at most 1 (got 0)"),
+            std::string::npos)
+      << h.error().message;
 
   const std::string foreign = path("foreign.json");
   { std::ofstream(foreign) << "{\"S\": [[1,0,0],[0,1,0],[0,0,1]]}\n"; }

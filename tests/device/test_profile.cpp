@@ -135,6 +135,20 @@ TEST(Profiles, NotJsonAndMissingFilesAreClearErrors) {
   EXPECT_NE(m.error().message.find("/nonexistent/profile.json"), std::string::npos);
 }
 
+TEST(Profiles, AHugeFileIsRefusedWithoutBeingReadWhole) {
+  // A valid profile followed by 2 MiB of blanks is still valid JSON: only the cap refuses it.
+  const std::string path = ::testing::TempDir() + "icocal_huge_profile.json";
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << readFile(kProfiles + "/icocal-mu-imu-hid.json") << std::string(2u << 20, ' ');
+  }
+  auto p = loadProfile(path);
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.error().message.find("is larger than 1024 KiB"), std::string::npos)
+      << p.error().message;
+  std::filesystem::remove(path);
+}
+
 TEST(Profiles, DirectoryWithABadFileKeepsTheGoodOnesAndSaysWhich) {
   const auto dir = std::filesystem::temp_directory_path() / "icocal_profiles_test";
   std::filesystem::create_directories(dir);
