@@ -19,13 +19,14 @@
 namespace icocal {
 namespace {
 
-// A 12-target tour at the ADXL345's top output rate, 3200 Hz: 2 s moves, 3 s holds.
+// A 12-target tour at the ADXL345's top output rate, 3200 Hz: 2 s moves, 3 s holds, with the
+// part's noise at that rate (22.6 mg rms per axis, SimulatedSensor::noiseAtRate).
 const std::vector<Sample>& tourAt3200Hz() {
   static const std::vector<Sample> samples = [] {
     TourOptions options;
     options.rate_hz = 3200.0;
     options.seed = 5;
-    SimulatedTour tour(SimulatedSensor::adxl345(5), options);
+    SimulatedTour tour(SimulatedSensor::adxl345(5, 3200.0), options);
     std::vector<Sample> out;
     Sample s;
     while (tour.next(s)) out.push_back(s);
@@ -36,9 +37,18 @@ const std::vector<Sample>& tourAt3200Hz() {
 
 SensorIdentity adxl345Identity() {
   SensorIdentity id;
-  id.input = SimulatedSensor::adxl345(5).units;
+  const SimulatedSensor sensor = SimulatedSensor::adxl345(5, 3200.0);
+  id.input = sensor.units;
   id.rate_hz = 3200.0;
+  id.noise_g = sensor.noise_g;
   return id;
+}
+
+// The session options for that sensor: the stillness threshold follows its noise.
+SessionOptions adxl345Options() {
+  SessionOptions o;
+  o.stillness = stillnessFor(adxl345Identity().noise_g, 3200.0);
+  return o;
 }
 
 // Stillness detector alone.
@@ -46,7 +56,7 @@ void BM_Stillness(benchmark::State& state) {
   const auto& samples = tourAt3200Hz();
   const InputUnits units = adxl345Identity().input;
   for (auto _ : state) {
-    StillnessDetector d({}, units);
+    StillnessDetector d(adxl345Options().stillness, units);
     for (const Sample& s : samples) benchmark::DoNotOptimize(d.push(s));
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(samples.size()));
@@ -60,7 +70,7 @@ void BM_SessionTour(benchmark::State& state) {
   const SensorIdentity id = adxl345Identity();
   int captures = 0;
   for (auto _ : state) {
-    Session session(id);
+    Session session(id, adxl345Options());
     captures = session.feed(samples);
     benchmark::DoNotOptimize(session.snapshot().residual_rms_mg);
   }
@@ -74,7 +84,7 @@ BENCHMARK(BM_SessionTour)->Unit(benchmark::kMillisecond);
 // nothing is refitted).
 void BM_SessionSteady(benchmark::State& state) {
   const auto& samples = tourAt3200Hz();
-  Session session(adxl345Identity());
+  Session session(adxl345Identity(), adxl345Options());
   if (session.feed(samples) != 12) state.SkipWithError("the tour did not capture 12 poses");
   double t0 = samples.back().t + 10.0;
   std::vector<Sample> shifted = samples;
@@ -91,7 +101,7 @@ BENCHMARK(BM_SessionSteady)->Unit(benchmark::kMillisecond);
 
 // One refit after a capture: 12 poses, geometric fit, leave-one-out, verdict.
 void BM_SessionRecompute(benchmark::State& state) {
-  Session session(adxl345Identity());
+  Session session(adxl345Identity(), adxl345Options());
   session.feed(tourAt3200Hz());
   const Observation last = session.observations().back();
   for (auto _ : state) {
@@ -104,7 +114,7 @@ BENCHMARK(BM_SessionRecompute)->Unit(benchmark::kMicrosecond);
 
 // What the GUI does each frame: refresh the live fields and copy the snapshot.
 void BM_SnapshotCopy(benchmark::State& state) {
-  Session session(adxl345Identity());
+  Session session(adxl345Identity(), adxl345Options());
   session.feed(tourAt3200Hz());
   for (auto _ : state) {
     SessionSnapshot copy = session.snapshot();

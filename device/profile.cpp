@@ -47,10 +47,12 @@ void DeviceProfile::describe(DeviceInfo& info) const {
   info.units = units;
   info.input = inputUnits();
   info.rate_hz = rate_hz;
+  info.noise_g = noiseG();
 }
 
-std::pair<double, double> DeviceProfile::countRange() const {
-  return {zero.minCoeff() - range_g * sensitivity, zero.maxCoeff() + range_g * sensitivity - 1.0};
+double DeviceProfile::noiseG() const {
+  const double bandwidth = bandwidth_hz > 0.0 ? bandwidth_hz : rate_hz / 2.0;
+  return noise_density_g * std::sqrt(bandwidth);
 }
 
 namespace {
@@ -400,6 +402,10 @@ Result<DeviceProfile> parseProfile(std::string_view json_text, const std::string
     }
     p.range_g = getNumber(doc, "", "range_g", 0.0, true, true);
     p.rate_hz = getNumber(doc, "", "rate_hz", 0.0, true, true);
+    // Noise (optional): the datasheet's density; the stillness threshold follows from it.
+    p.noise_density_g = getNumber(doc, "", "noise_ug_per_sqrt_hz", 0.0, false, true) * 1e-6;
+    p.bandwidth_hz = getNumber(doc, "", "bandwidth_hz", 0.0, false, true);
+    if (p.noise_density_g > 0.01) fail("noise_ug_per_sqrt_hz", "must be at most 10000 µg/√Hz");
     p.start = parseCommands(doc, "start", p.transport);
     p.stop = parseCommands(doc, "stop", p.transport);
     return p;

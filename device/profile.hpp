@@ -94,15 +94,19 @@ struct DeviceProfile {
   Vec3 zero = Vec3::Zero();
   double range_g = 2.0;
   double rate_hz = 100.0;
+  /// Noise density of the accelerometer (g/√Hz; profile field `noise_ug_per_sqrt_hz` in
+  /// µg/√Hz), 0 when unknown, and its bandwidth (Hz; `bandwidth_hz`, default rate_hz / 2).
+  double noise_density_g = 0.0;
+  double bandwidth_hz = 0.0;
   std::vector<DeviceCommand> start;
   std::vector<DeviceCommand> stop;
 
   /// The nominal input units of the profile.
   InputUnits inputUnits() const;
-  /// Fills what the profile says of a device: profile name, units, input units and rate.
+  /// White noise per axis at rate_hz (g rms): density × √bandwidth; 0 when unknown.
+  double noiseG() const;
+  /// Fills what the profile says of a device: profile name, units, input units, rate, noise.
   void describe(DeviceInfo& info) const;
-  /// Counts a reading can take within the range: [min zero − range, max zero + range − 1].
-  std::pair<double, double> countRange() const;
 };
 
 /// Parses and validates a profile. Errors name the file and the field: "profile

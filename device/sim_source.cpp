@@ -16,7 +16,8 @@ class SimulatedSource final : public ImuSource, public SimulatorControl {
   SimulatedSource(std::uint64_t seed, const SourceOptions& options)
       : ImuSource(options),
         seed_(seed),
-        sensor_(SimulatedSensor::adxl345(seed)),
+        sensor_(SimulatedSensor::adxl345(seed,
+                                         options.sim_rate_hz > 0.0 ? options.sim_rate_hz : 100.0)),
         rng_(seed ^ 0x5eed) {
     info_.transport = Transport::Sim;
     info_.name = "simulated ADXL345 (seed " + std::to_string(seed) + ")";
@@ -24,6 +25,7 @@ class SimulatedSource final : public ImuSource, public SimulatorControl {
     info_.units = "counts";
     info_.rate_hz = options.sim_rate_hz > 0.0 ? options.sim_rate_hz : 100.0;
     info_.input = sensor_.units;
+    info_.noise_g = sensor_.noise_g;  // grows with the rate, as a real part's does
     if (options.sim_tour) startTour(options.sim_tour_options, 0.0);
   }
   ~SimulatedSource() override { stop(); }

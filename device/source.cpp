@@ -57,6 +57,7 @@ SensorIdentity DeviceInfo::identity() const {
   id.units = units;
   id.input = input;
   id.rate_hz = rate_hz;
+  id.noise_g = noise_g;
   return id;
 }
 

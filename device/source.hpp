@@ -57,6 +57,7 @@ struct DeviceInfo {
   std::string units = "counts";  ///< what the raw axes are in
   double rate_hz = 100.0;        ///< nominal output data rate
   InputUnits input;              ///< nominal sensitivity (units per g), zero (units), range (g)
+  double noise_g = 0.0;          ///< white noise per axis at rate_hz (g rms), 0 when unknown
 
   /// The identity the calibration file and the session record.
   SensorIdentity identity() const;

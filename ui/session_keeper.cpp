@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/capture/journal.hpp"
+#include "core/capture/stillness.hpp"
 #include "core/files/calibration_file.hpp"
 
 namespace icocal::ui {
@@ -13,6 +14,17 @@ namespace {
 bool sameDevice(const SensorIdentity& a, const SensorIdentity& b) {
   return a.transport == b.transport && a.vid == b.vid && a.pid == b.pid && a.serial == b.serial &&
          a.input.sensitivity == b.input.sensitivity && a.input.zero == b.input.zero;
+}
+
+/// The session options for a new device: the stillness threshold follows the device's noise
+/// (core/capture/stillness.hpp), unless it was changed from the previous device's default.
+SessionOptions optionsForDevice(const SessionOptions& current, const SensorIdentity& previous,
+                                const SensorIdentity& device) {
+  SessionOptions o = current;
+  const double window = o.stillness.window_s;
+  if (o.stillness.max_sd_g == stillThresholdForNoise(previous.noise_g, previous.rate_hz, window))
+    o.stillness.max_sd_g = stillThresholdForNoise(device.noise_g, device.rate_hz, window);
+  return o;
 }
 
 /// A time stamp for the names of set-aside journals.
@@ -177,14 +189,14 @@ void SessionKeeper::useDevice(const SensorIdentity& device, AppState& state) {
   const CaptureMode mode = state.settings.auto_capture ? CaptureMode::kAuto : CaptureMode::kManual;
   const std::size_t n = session_.observations().size();
   if (n == 0 && journal_path_.empty()) {
-    session_ = Session(device, session_.options());
+    session_ = Session(device, optionsForDevice(session_.options(), session_.device(), device));
     session_.setMode(mode);
     return;
   }
   // A different sensor: its poses cannot be mixed with the others. Keep the old session's
   // journal under a dated name and start a new one.
-  const std::string kept = setAside();
-  session_ = Session(device, session_.options());
+  const std::string kept = setAside();  // keeps the old device's identity and options
+  session_ = Session(device, optionsForDevice(session_.options(), session_.device(), device));
   if (!journal_path_.empty()) startJournal(state);
   session_.setMode(mode);
   if (n > 0)

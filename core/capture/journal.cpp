@@ -196,7 +196,8 @@ json toJson(const SensorIdentity& d) {
               {"sensitivity", d.input.sensitivity},
               {"zero", vec3(d.input.zero)},
               {"range_g", number(d.input.range_g)},
-              {"rate_hz", number(d.rate_hz)}};
+              {"rate_hz", number(d.rate_hz)},
+              {"noise_g", d.noise_g}};
 }
 
 Result<SensorIdentity> sensorIdentityFromJson(const json& j) {
@@ -207,22 +208,24 @@ Result<SensorIdentity> sensorIdentityFromJson(const json& j) {
   d.serial = getString(j, "serial");
   d.profile = getString(j, "profile");
   d.units = getString(j, "units");
-  auto vid = getNumber(j, "vid", 0, false);
-  auto pid = getNumber(j, "pid", 0, false);
-  auto sens = getNumber(j, "sensitivity", NAN, true);
+  const std::string p = "device.";
+  for (const char* key : {"vid", "pid"}) {
+    if (!j.contains(key)) continue;  // older files
+    auto id = getInteger(j, p, key, 0, 65535);
+    if (!id) return id.error();
+    (key[0] == 'v' ? d.vid : d.pid) = static_cast<std::uint16_t>(*id);
+  }
+  auto sens = getNumber(j, p, "sensitivity", NAN, true, 0.0, INFINITY, true);
+  if (!sens) return sens.error();
   auto zero = getVec3(j, "zero");
-  auto range = getNumber(j, "range_g", INFINITY, false);
-  auto rate = getNumber(j, "rate_hz", NAN, false);
-  for (const auto* r : {&vid, &pid, &sens, &range, &rate}) {
-    if (!*r) return r->error();
-  }
-  if (!zero) return zero.error();
-  if (!(*sens != 0.0) || !std::isfinite(*sens)) return Error{"field 'sensitivity' is not usable"};
-  if (!(*vid >= 0 && *vid <= 65535 && *pid >= 0 && *pid <= 65535)) {
-    return Error{"fields 'vid' and 'pid' must be 0..65535"};
-  }
-  d.vid = static_cast<std::uint16_t>(*vid);
-  d.pid = static_cast<std::uint16_t>(*pid);
+  if (!zero) return Error{"device: " + zero.error().message};
+  auto range = getNumber(j, p, "range_g", INFINITY, false, 0.0, INFINITY, true);
+  if (!range) return range.error();
+  auto rate = getNumber(j, p, "rate_hz", NAN, false, 0.0, INFINITY, true);
+  if (!rate) return rate.error();
+  auto noise = getNumber(j, p, "noise_g", 0.0, false, 0.0, 1.0);
+  if (!noise) return noise.error();
+  d.noise_g = *noise;
   d.input.sensitivity = *sens;
   d.input.zero = *zero;
   d.input.range_g = *range;

@@ -19,6 +19,9 @@ struct SensorIdentity {
   std::string units = "counts";  ///< what the raw axes are in
   InputUnits input;              ///< nominal sensitivity (units per g), zero and range
   double rate_hz = 100.0;        ///< output data rate
+  /// White noise per axis at rate_hz (g rms), from the device profile; 0 when unknown. It
+  /// sets the default stillness threshold (stillnessFor(), core/capture/stillness.hpp).
+  double noise_g = 0.0;
 };
 
 }  // namespace icocal

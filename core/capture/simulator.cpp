@@ -8,7 +8,11 @@
 
 namespace icocal {
 
-SimulatedSensor SimulatedSensor::adxl345(std::uint64_t seed) {
+double SimulatedSensor::noiseAtRate(double density_g_per_rthz, double rate_hz) {
+  return density_g_per_rthz * std::sqrt(rate_hz / 2.0);
+}
+
+SimulatedSensor SimulatedSensor::adxl345(std::uint64_t seed, double rate_hz) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> sensitivity(230.0, 282.0);  // LSB/g, datasheet
   std::uniform_real_distribution<double> cross_axis(-0.01, 0.01);    // ±1 %
@@ -25,7 +29,7 @@ SimulatedSensor SimulatedSensor::adxl345(std::uint64_t seed) {
   S(1, 2) = S(2, 1) = cross_axis(rng);
   s.truth.S = S;
   s.truth.O = Vec3(offset_xy(rng), offset_xy(rng), offset_z(rng));
-  s.noise_g = 0.004;
+  s.noise_g = noiseAtRate(kAdxl345NoiseDensity, rate_hz);
   return s;
 }
 

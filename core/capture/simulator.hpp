@@ -23,11 +23,19 @@ struct SimulatedSensor {
   double noise_g = 0.004;     ///< white noise per axis (g rms), before rounding to counts
   float temperature_c = NAN;  ///< reported temperature (°C), NaN: the device has no sensor
 
+  /// The ADXL345's noise density: 4 mg rms per axis at 100 Hz, where its bandwidth is half
+  /// the output data rate (50 Hz): 4 mg / √50 Hz ≈ 566 µg/√Hz.
+  static constexpr double kAdxl345NoiseDensity = 0.004 / 7.0710678118654752;  // g/√Hz
+  /// White noise (g rms) of a part of this noise density (g/√Hz) at an output data rate whose
+  /// bandwidth is half of it, as for the ADXL345: density × √(rate / 2). 3200 Hz: ≈ 22.6 mg.
+  static double noiseAtRate(double density_g_per_rthz, double rate_hz);
+
   /// An ADXL345 in full resolution (256 LSB/g nominal, ±2 g range, zero at 0 counts) whose
   /// true parameters are drawn from the datasheet ranges (paper Table 1): sensitivity
   /// 230–282 LSB/g (S_ii = 256/k), cross-axis ±1 % (S_ij), 0 g offset ±150 mg on X and Y and
-  /// ±250 mg on Z (O), noise 4 mg rms per axis at 100 Hz. Same seed, same sensor.
-  static SimulatedSensor adxl345(std::uint64_t seed);
+  /// ±250 mg on Z (O), noise kAdxl345NoiseDensity at rate_hz (4 mg rms per axis at 100 Hz,
+  /// 22.6 mg at 3200 Hz). Same seed, same sensor (the rate changes only the noise).
+  static SimulatedSensor adxl345(std::uint64_t seed, double rate_hz = 100.0);
 
   /// Uncalibrated reading V (g) of a true specific force A (g, body frame), without noise.
   Vec3 idealReading(const Vec3& gravity_body_g) const;

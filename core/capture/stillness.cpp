@@ -9,6 +9,24 @@
 
 namespace icocal {
 
+double stillThresholdForNoise(double noise_g, double rate_hz, double window_s) {
+  const StillnessOptions defaults;
+  constexpr double kReferenceNoise = 0.004;  // g: the ADXL345 at 100 Hz, for which 13 mg was set
+  const double floor = defaults.max_sd_g;
+  if (!(noise_g > kReferenceNoise) || !std::isfinite(noise_g)) return floor;
+  const double allowance2 = floor * floor - kReferenceNoise * kReferenceNoise;
+  const double quadrature = std::sqrt(allowance2 + noise_g * noise_g);
+  const double n = std::max(2.0, window_s * (rate_hz > 0.0 ? rate_hz : 100.0));
+  const double scatter = noise_g * (1.0 + 5.0 / std::sqrt(2.0 * n));
+  return std::max({floor, quadrature, scatter});
+}
+
+StillnessOptions stillnessFor(double noise_g, double rate_hz) {
+  StillnessOptions o;
+  o.max_sd_g = stillThresholdForNoise(noise_g, rate_hz, o.window_s);
+  return o;
+}
+
 namespace {
 constexpr double kTimeSlack = 1e-9;  // s: timestamps on a 100 Hz grid are not exact sums
 }

@@ -30,6 +30,19 @@ struct StillnessOptions {
   double onset_trim_s = 0.25;
 };
 
+/// The default stillness threshold for a sensor of this white noise (g rms per axis at its
+/// rate; 0 or NaN: unknown) read over windows of window_s at rate_hz. The default 13 mg was
+/// set for the ADXL345's 4 mg at 100 Hz: it allows √(13² − 4²) = 12.4 mg of motion on top of
+/// the noise. A noisier sensor keeps that allowance, added in quadrature to its own noise,
+/// and at least 5 standard errors of the window's SD estimate (σ·5/√(2n), n samples) above
+/// its noise, so that noise alone never reads as motion: √(0.0124² + σ²) and σ(1 + 5/√(2n)),
+/// whichever is larger, and never below 13 mg. An ADXL345 at 3200 Hz (22.6 mg): 26 mg.
+double stillThresholdForNoise(double noise_g, double rate_hz, double window_s = 0.5);
+
+/// Default stillness options for a sensor: StillnessOptions{} with max_sd_g from
+/// stillThresholdForNoise().
+StillnessOptions stillnessFor(double noise_g, double rate_hz);
+
 /// What the detector sees now.
 enum class StillState {
   kNoData,     ///< nothing yet (or not enough for one window)

@@ -12,6 +12,7 @@ add_executable(icocal_device_tests
   test_axivity.cpp
   axivity_emulator.cpp
   test_locale.cpp
+  test_noise.cpp
 )
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)

@@ -100,8 +100,10 @@ TEST(SimSource, HeldOrientationGivesTheTrueReadingWithDatasheetNoise) {
     var += (Vec3(s.axes[0], s.axes[1], s.axes[2]) - mean).cwiseAbs2();
   }
   var /= static_cast<double>(samples.size() - 1);
-  // Noise: 4 mg rms = 1.024 counts, plus rounding (1/12 count²).
-  const double sigma = std::sqrt(std::pow(0.004 * 256.0, 2) + 1.0 / 12.0);
+  // Noise: the ADXL345's 4 mg rms at 100 Hz grows as √rate: 25.3 mg = 6.48 counts at 4000 Hz,
+  // plus rounding (1/12 count²).
+  EXPECT_NEAR(sensor.noise_g, 0.004 * std::sqrt(4000.0 / 100.0), 1e-9);
+  const double sigma = std::sqrt(std::pow(sensor.noise_g * 256.0, 2) + 1.0 / 12.0);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(mean[i], expected[i], 5.0 * sigma / std::sqrt(4000.0)) << i;
     EXPECT_NEAR(std::sqrt(var[i]), sigma, 0.1 * sigma) << i;
