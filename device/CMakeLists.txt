@@ -13,6 +13,7 @@ add_library(icocal_device STATIC
   report_parser.cpp
   line_parser.cpp
   serial_source.cpp
+  profiled_source.cpp
   hid_source.cpp
   usb_source.cpp
   axivity_port.cpp

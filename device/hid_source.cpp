@@ -13,13 +13,10 @@
 #include <hidapi/hidapi.h>
 
 #include "device/factories.hpp"
-#include "device/profile.hpp"
-#include "device/report_parser.hpp"
+#include "device/profiled_source.hpp"
 
 namespace icocal::detail {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 bool initHid() {
   static std::once_flag once;
@@ -52,12 +49,6 @@ std::string utf8(const wchar_t* w) {
   return out;
 }
 
-std::string hexIds(std::uint16_t vid, std::uint16_t pid) {
-  char ids[16];
-  std::snprintf(ids, sizeof ids, "%04x:%04x", vid, pid);
-  return ids;
-}
-
 // A device currently enumerated with these ids (and serial, if given).
 struct FoundHid {
   std::string path, serial, product, manufacturer;
@@ -76,57 +67,25 @@ std::optional<FoundHid> findHid(std::uint16_t vid, std::uint16_t pid, const std:
   return found;
 }
 
-class HidSource final : public ImuSource {
+class HidSource final : public ProfiledSource {
  public:
   HidSource(std::uint16_t vid, std::uint16_t pid, std::string serial, const SourceOptions& options)
-      : ImuSource(options), want_serial_(std::move(serial)) {
-    info_.transport = Transport::Hid;
-    info_.vid = vid;
-    info_.pid = pid;
-    info_.serial = want_serial_;
-    info_.name = "HID device " + hexIds(vid, pid);
-  }
+      : ProfiledSource(Transport::Hid, vid, pid, std::move(serial), "HID device", options) {}
   ~HidSource() override {
     stop();
     closeDevice();
   }
 
-  Status open() override {
-    auto profile = resolveProfile(options_, Transport::Hid, info_.vid, info_.pid);
-    if (!profile) {
-      setStatus(ConnectionStatus::Closed, profile.error().message);
-      return profile.error();
-    }
-    profile_ = std::move(profile).value();
-    Status opened = openDevice();
-    if (!opened) {
-      setStatus(ConnectionStatus::Closed, opened.error().message);
-      return opened;
-    }
-    profile_.describe(info_);
-    parser_.emplace(profile_.report, profile_.rate_hz, profile_.inputUnits());
-    setStatus(ConnectionStatus::Open);
-    return Ok{};
-  }
-
  protected:
-  Status beginStreaming() override {
-    started_ = Clock::now();
-    return sendCommands(profile_.start, "start");
-  }
-  void endStreaming() override {
-    if (device_) (void)sendCommands(profile_.stop, "stop");
-  }
-
   void readerLoop(std::stop_token stop) override {
     // Exactly one report per read: hidraw returns whole reports (report id first), and a
     // byte-stream emulation (umockdev scripts) stays aligned.
     std::vector<std::uint8_t> report(static_cast<std::size_t>(profile_.report.length));
-    std::vector<Sample> frames(parser_->maxFrames());
     auto last_data = Clock::now();
     while (!stop.stop_requested()) {
       if (!device_) {
         reconnect(stop);
+        last_data = Clock::now();
         continue;
       }
       const int n = hid_read_timeout(device_, report.data(), report.size(), 50);
@@ -144,20 +103,11 @@ class HidSource final : public ImuSource {
         continue;
       }
       last_data = Clock::now();
-      const double t_host = std::chrono::duration<double>(last_data - started_).count();
-      ReportOutcome r = parser_->parse(std::span(report.data(), static_cast<std::size_t>(n)),
-                                       t_host, frames.data());
-      if (r.malformed) {
-        countMalformed();
-        continue;
-      }
-      if (r.lost > 0) countGap(r.lost);
-      for (std::size_t k = 0; k < r.frames; ++k) publish(frames[k]);
+      deliver(std::span(report.data(), static_cast<std::size_t>(n)));
     }
   }
 
- private:
-  Status openDevice() {
+  Status openDevice() override {
     if (!initHid()) return Error{"cannot initialise hidapi (hid_init failed)"};
     auto found = findHid(info_.vid, info_.pid, want_serial_);
     if (!found) {
@@ -182,57 +132,27 @@ class HidSource final : public ImuSource {
     return Ok{};
   }
 
-  void closeDevice() {
+  void closeDevice() override {
     if (device_) hid_close(device_);
     device_ = nullptr;
   }
 
-  Status sendCommands(const std::vector<DeviceCommand>& commands, const char* what) {
-    for (const DeviceCommand& c : commands) {
-      int sent = -1;
-      if (c.kind == DeviceCommand::Kind::HidOutput) {
-        sent = hid_write(device_, c.bytes.data(), c.bytes.size());
-      } else if (c.kind == DeviceCommand::Kind::HidFeature) {
-        sent = hid_send_feature_report(device_, c.bytes.data(), c.bytes.size());
-      } else {
-        continue;
-      }
-      if (sent < 0) {
-        return Error{std::string("cannot send the ") + what + " command to " + info_.path + ": " +
-                     utf8(hid_error(device_))};
-      }
-      if (c.delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(c.delay_ms));
+  bool deviceOpen() const override { return device_ != nullptr; }
+
+  Status sendCommand(const DeviceCommand& c) override {
+    int sent = 0;
+    if (c.kind == DeviceCommand::Kind::HidOutput) {
+      sent = hid_write(device_, c.bytes.data(), c.bytes.size());
+    } else if (c.kind == DeviceCommand::Kind::HidFeature) {
+      sent = hid_send_feature_report(device_, c.bytes.data(), c.bytes.size());
     }
+    if (sent < 0) return Error{utf8(hid_error(device_))};
     return Ok{};
   }
 
-  void disconnected(const std::string& why) {
-    closeDevice();
-    setStatus(ConnectionStatus::Disconnected, "HID device " + hexIds(info_.vid, info_.pid) +
-                                                  " unplugged: " + why +
-                                                  "; it will be reopened when it comes back");
-  }
-
-  void reconnect(const std::stop_token& stop) {
-    if (!waitForRescan(stop)) return;
-    // The same device: same serial when it has one.
-    if (!info_.serial.empty()) want_serial_ = info_.serial;
-    if (!openDevice()) return;
-    if (!sendCommands(profile_.start, "start")) {
-      closeDevice();
-      return;
-    }
-    parser_->resync();
-    countReconnect();
-    setStatus(ConnectionStatus::Streaming);
-  }
-
-  std::string want_serial_;
-  DeviceProfile profile_;
-  std::optional<ReportParser> parser_;
+ private:
   hid_device* device_ = nullptr;
   std::string current_path_;  // hidraw node now open (a replug may give a new one)
-  Clock::time_point started_ = Clock::now();
 };
 
 }  // namespace

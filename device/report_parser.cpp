@@ -117,7 +117,7 @@ ReportOutcome ReportParser::parse(std::span<const std::uint8_t> report, double t
     }
     s.temperature = temperature;
     if (saturated) s.flags |= kSampleSaturated;
-    if (k == 0 && r.lost > 0) s.flags |= kSampleSequenceGap;
+    if (k == 0 && (r.lost > 0 || gap_pending_)) s.flags |= kSampleSequenceGap;
     if (layout_.sequence.present()) {
       s.t = t0_ + static_cast<double>(frame_index_ + k) * dt;
     } else {
@@ -125,6 +125,7 @@ ReportOutcome ReportParser::parse(std::span<const std::uint8_t> report, double t
     }
   }
   if (layout_.sequence.present()) frame_index_ += frames;
+  gap_pending_ = false;
   r.frames = frames;
   return r;
 }

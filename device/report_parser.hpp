@@ -33,8 +33,16 @@ class ReportParser {
 
   /// Frames a report can hold: the size out must have.
   std::size_t maxFrames() const { return static_cast<std::size_t>(layout_.max_frames); }
-  /// Forgets the sequence (after a reconnect: the device restarts its counter).
-  void resync() { have_sequence_ = false; }
+  /// Forgets the sequence and the time base: after a reconnect the device restarts its
+  /// counter and the outage took host time, so the next report is timed by the host clock
+  /// again (t0 = its host time), not by the old frame index. flag_gap: its first frame carries
+  /// kSampleSequenceGap (an outage is a gap, though no counted loss).
+  void reanchor(bool flag_gap) {
+    have_sequence_ = false;
+    have_t0_ = false;
+    frame_index_ = 0;
+    gap_pending_ = flag_gap;
+  }
 
   /// Reads an integer field of a report (the caller checked that it fits).
   static std::int64_t readField(const ReportField& field, const std::uint8_t* base);
@@ -48,6 +56,7 @@ class ReportParser {
   bool have_sequence_ = false;
   std::uint64_t expected_sequence_ = 0;
   bool have_t0_ = false;
+  bool gap_pending_ = false;  // the next report's first frame follows an outage
   double t0_ = 0.0;
   std::uint64_t frame_index_ = 0;  // frames since the first report, gaps included
 };

@@ -1,9 +1,10 @@
 // ImuSource's thread and status machinery, spec parsing and enumeration.
 #include "device/source.hpp"
 
-#include <cassert>
 #include <charconv>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <thread>
 #include <utility>
 
@@ -65,11 +66,20 @@ ImuSource::ImuSource(const SourceOptions& options)
     : options_(options), ring_(options.ring_capacity) {}
 
 ImuSource::~ImuSource() {
-  // Derived destructors call stop() so that the reader never outlives their members.
-  assert(!reader_.joinable() && "derived ImuSource destructor must call stop()");
+  // Derived destructors call stop() so that the reader never outlives their members. Joining
+  // here would be too late (the reader may be running code of a destroyed derived class), so
+  // a missing stop() is a programmer's mistake that stops the program in every build.
+  if (reader_.joinable()) {
+    std::fputs(
+        "icocal: an ImuSource was destroyed while its reader ran: the derived "
+        "destructor must call stop() first\n",
+        stderr);
+    std::abort();
+  }
 }
 
 Status ImuSource::start() {
+  std::lock_guard control(control_mutex_);
   if (reader_.joinable()) return Ok{};
   const ConnectionStatus now = status();
   if (now == ConnectionStatus::Closed || now == ConnectionStatus::Failed) {
@@ -87,6 +97,7 @@ Status ImuSource::start() {
 }
 
 void ImuSource::stop() {
+  std::lock_guard control(control_mutex_);
   if (!reader_.joinable()) return;
   reader_.request_stop();
   reader_.join();

@@ -104,7 +104,10 @@ class SimulatorControl {
 };
 
 /// A source of samples. open() then start(); read() from one consumer thread; stop().
-/// All methods but read() may be called from any thread; read() from one thread only.
+/// start() and stop() may be called from any thread, also at once (they are serialised); the
+/// accessors too; open() before start() from one thread; read() from one thread only.
+/// Every derived class's destructor calls stop() first, so that the reader thread never runs
+/// on members already destroyed (the base aborts, naming the mistake, if one did not).
 class ImuSource {
  public:
   explicit ImuSource(const SourceOptions& options);
@@ -168,6 +171,7 @@ class ImuSource {
   mutable std::mutex message_mutex_;
   std::string message_;
   std::atomic<std::uint64_t> samples_{0}, dropped_gap_{0}, malformed_{0}, reconnects_{0};
+  std::mutex control_mutex_;  // serialises start() and stop(): the jthread is not thread-safe
   std::jthread reader_;
 };
 

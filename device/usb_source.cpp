@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -16,20 +17,12 @@
 #include <libusb-1.0/libusb.h>
 
 #include "device/factories.hpp"
-#include "device/profile.hpp"
-#include "device/report_parser.hpp"
+#include "device/profiled_source.hpp"
 
 namespace icocal::detail {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 constexpr int kTransfers = 4;
-
-std::string hexIds(std::uint16_t vid, std::uint16_t pid) {
-  char ids[16];
-  std::snprintf(ids, sizeof ids, "%04x:%04x", vid, pid);
-  return ids;
-}
 
 std::string usbNode(libusb_device* d) {
   char node[64];
@@ -45,59 +38,19 @@ std::string stringDescriptor(libusb_device_handle* h, std::uint8_t index) {
   return n > 0 ? std::string(reinterpret_cast<char*>(text), static_cast<std::size_t>(n)) : "";
 }
 
-class UsbSource final : public ImuSource {
+class UsbSource final : public ProfiledSource {
  public:
   UsbSource(std::uint16_t vid, std::uint16_t pid, const SourceOptions& options)
-      : ImuSource(options) {
-    info_.transport = Transport::Usb;
-    info_.vid = vid;
-    info_.pid = pid;
-    info_.name = "USB device " + hexIds(vid, pid);
-  }
+      : ProfiledSource(Transport::Usb, vid, pid, "", "USB device", options) {}
   ~UsbSource() override {
-    stop();
+    stop();  // the reader drains its transfers before it returns: none is left in flight
     closeDevice();
+    freeTransfers();
     if (hotplug_) libusb_hotplug_deregister_callback(ctx_, hotplug_handle_);
     if (ctx_) libusb_exit(ctx_);
   }
 
-  Status open() override {
-    auto profile = resolveProfile(options_, Transport::Usb, info_.vid, info_.pid);
-    if (!profile) {
-      setStatus(ConnectionStatus::Closed, profile.error().message);
-      return profile.error();
-    }
-    profile_ = std::move(profile).value();
-    if (!ctx_ && libusb_init(&ctx_) != 0) {
-      ctx_ = nullptr;
-      return Error{"cannot initialise libusb"};
-    }
-    Status opened = openDevice();
-    if (!opened) {
-      setStatus(ConnectionStatus::Closed, opened.error().message);
-      return opened;
-    }
-    profile_.describe(info_);
-    parser_.emplace(profile_.report, profile_.rate_hz, profile_.inputUnits());
-    if (libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG) && !hotplug_) {
-      hotplug_ = libusb_hotplug_register_callback(ctx_, LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED,
-                                                  LIBUSB_HOTPLUG_NO_FLAGS, info_.vid, info_.pid,
-                                                  LIBUSB_HOTPLUG_MATCH_ANY, &UsbSource::onHotplug,
-                                                  this, &hotplug_handle_) == LIBUSB_SUCCESS;
-    }
-    setStatus(ConnectionStatus::Open);
-    return Ok{};
-  }
-
  protected:
-  Status beginStreaming() override {
-    started_ = Clock::now();
-    return sendCommands(profile_.start, "start");
-  }
-  void endStreaming() override {
-    if (handle_) (void)sendCommands(profile_.stop, "stop");
-  }
-
   void readerLoop(std::stop_token stop) override {
     while (!stop.stop_requested()) {
       if (!handle_) {
@@ -109,107 +62,17 @@ class UsbSource final : public ImuSource {
       libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);
       if (lost_device_) {
         drainTransfers();
-        closeDevice();
-        setStatus(ConnectionStatus::Disconnected,
-                  "USB device " + hexIds(info_.vid, info_.pid) +
-                      " unplugged (no device); it will be reopened when it comes back");
+        disconnected("no device");
       }
     }
     drainTransfers();
   }
 
- private:
-  static int LIBUSB_CALL onHotplug(libusb_context*, libusb_device*, libusb_hotplug_event,
-                                   void* self) {
-    static_cast<UsbSource*>(self)->arrived_ = true;
-    return 0;  // stay registered
-  }
-
-  static void LIBUSB_CALL onTransfer(libusb_transfer* t) {
-    static_cast<UsbSource*>(t->user_data)->completed(t);
-  }
-
-  // Runs on the reader thread, inside libusb_handle_events.
-  void completed(libusb_transfer* t) {
-    switch (t->status) {
-      case LIBUSB_TRANSFER_COMPLETED: {
-        const double t_host = std::chrono::duration<double>(Clock::now() - started_).count();
-        ReportOutcome r =
-            parser_->parse(std::span(t->buffer, static_cast<std::size_t>(t->actual_length)), t_host,
-                           frames_.data());
-        if (r.malformed) {
-          countMalformed();
-        } else {
-          if (r.lost > 0) countGap(r.lost);
-          for (std::size_t k = 0; k < r.frames; ++k) publish(frames_[k]);
-        }
-        consecutive_errors_ = 0;
-        break;
-      }
-      case LIBUSB_TRANSFER_TIMED_OUT:
-        break;
-      case LIBUSB_TRANSFER_NO_DEVICE:
-        lost_device_ = true;
-        break;
-      case LIBUSB_TRANSFER_CANCELLED:
-        break;
-      default:  // ERROR, STALL, OVERFLOW: a bad packet; many in a row: the device is gone
-        countMalformed();
-        if (++consecutive_errors_ > 20) lost_device_ = true;
-        break;
+  Status openDevice() override {
+    if (!ctx_ && libusb_init(&ctx_) != 0) {
+      ctx_ = nullptr;
+      return Error{"cannot initialise libusb"};
     }
-    if (t->status != LIBUSB_TRANSFER_CANCELLED && !lost_device_ && !stopping_) {
-      if (libusb_submit_transfer(t) == 0) return;
-      lost_device_ = true;
-    }
-    --in_flight_;
-  }
-
-  void submitTransfers() {
-    const int length = profile_.report.length;
-    frames_.resize(parser_->maxFrames());
-    buffers_.assign(kTransfers, std::vector<unsigned char>(static_cast<std::size_t>(length)));
-    for (int i = 0; i < kTransfers; ++i) {
-      if (!transfers_[i]) transfers_[i] = libusb_alloc_transfer(0);
-      libusb_transfer* t = transfers_[i];
-      if (profile_.interrupt) {
-        libusb_fill_interrupt_transfer(t, handle_, profile_.in_endpoint, buffers_[i].data(), length,
-                                       &UsbSource::onTransfer, this, 0);
-      } else {
-        libusb_fill_bulk_transfer(t, handle_, profile_.in_endpoint, buffers_[i].data(), length,
-                                  &UsbSource::onTransfer, this, 0);
-      }
-      const int r = libusb_submit_transfer(t);
-      if (r == 0) {
-        ++in_flight_;
-      } else if (r == LIBUSB_ERROR_NO_DEVICE) {
-        lost_device_ = true;
-        return;
-      }
-    }
-  }
-
-  // Cancels what is in flight and waits (up to 1 s) for the cancellations to complete.
-  void drainTransfers() {
-    stopping_ = true;
-    for (libusb_transfer* t : transfers_) {
-      if (t) libusb_cancel_transfer(t);
-    }
-    const auto deadline = Clock::now() + std::chrono::seconds(1);
-    while (in_flight_ > 0 && Clock::now() < deadline) {
-      timeval tv{0, 20000};
-      libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);
-    }
-    if (in_flight_ == 0) {
-      for (libusb_transfer*& t : transfers_) {
-        if (t) libusb_free_transfer(t);
-        t = nullptr;
-      }
-    }
-    stopping_ = false;
-  }
-
-  Status openDevice() {
     libusb_device** list = nullptr;
     const ssize_t n = libusb_get_device_list(ctx_, &list);
     if (n < 0) return Error{"cannot list USB devices"};
@@ -248,13 +111,13 @@ class UsbSource final : public ImuSource {
         continue;
       }
       handle_ = h;
-      want_serial_ = serial;
       if (status() == ConnectionStatus::Closed) {  // info() is fixed once the source is open
         info_.path = usbNode(list[i]);
         info_.serial = serial;
         const std::string product = stringDescriptor(h, dd.iProduct);
         if (!product.empty()) info_.name = product;
       }
+      retry_arrival_until_ = {};
       result = Ok{};
       break;
     }
@@ -262,7 +125,7 @@ class UsbSource final : public ImuSource {
     return result;
   }
 
-  void closeDevice() {
+  void closeDevice() override {
     if (!handle_) return;
     libusb_release_interface(handle_, profile_.interface_number);
     libusb_close(handle_);
@@ -270,32 +133,34 @@ class UsbSource final : public ImuSource {
     lost_device_ = false;
   }
 
-  Status sendCommands(const std::vector<DeviceCommand>& commands, const char* what) {
-    for (const DeviceCommand& c : commands) {
-      int r = 0;
-      if (c.kind == DeviceCommand::Kind::UsbControl) {
-        std::vector<unsigned char> data(c.bytes.begin(), c.bytes.end());
-        r = libusb_control_transfer(handle_, c.request_type, c.request, c.value, c.index,
-                                    data.empty() ? nullptr : data.data(),
-                                    static_cast<std::uint16_t>(data.size()), 1000);
-      } else if (c.kind == DeviceCommand::Kind::UsbBulkOut) {
-        std::vector<unsigned char> data(c.bytes.begin(), c.bytes.end());
-        int sent = 0;
-        r = libusb_bulk_transfer(handle_, c.endpoint, data.data(), static_cast<int>(data.size()),
-                                 &sent, 1000);
-      } else {
-        continue;
-      }
-      if (r < 0) {
-        return Error{std::string("cannot send the ") + what + " command to " + info_.path + ": " +
-                     libusb_error_name(r)};
-      }
-      if (c.delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(c.delay_ms));
+  bool deviceOpen() const override { return handle_ != nullptr; }
+
+  Status sendCommand(const DeviceCommand& c) override {
+    int r = 0;
+    std::vector<unsigned char> data(c.bytes.begin(), c.bytes.end());
+    if (c.kind == DeviceCommand::Kind::UsbControl) {
+      r = libusb_control_transfer(handle_, c.request_type, c.request, c.value, c.index,
+                                  data.empty() ? nullptr : data.data(),
+                                  static_cast<std::uint16_t>(data.size()), 1000);
+    } else if (c.kind == DeviceCommand::Kind::UsbBulkOut) {
+      int sent = 0;
+      r = libusb_bulk_transfer(handle_, c.endpoint, data.data(), static_cast<int>(data.size()),
+                               &sent, 1000);
     }
+    if (r < 0) return Error{libusb_error_name(r)};
     return Ok{};
   }
 
-  void reconnect(const std::stop_token& stop) {
+  void afterOpen() override {
+    if (libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG) && !hotplug_) {
+      hotplug_ = libusb_hotplug_register_callback(ctx_, LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED,
+                                                  LIBUSB_HOTPLUG_NO_FLAGS, info_.vid, info_.pid,
+                                                  LIBUSB_HOTPLUG_MATCH_ANY, &UsbSource::onHotplug,
+                                                  this, &hotplug_handle_) == LIBUSB_SUCCESS;
+    }
+  }
+
+  bool waitBeforeReopen(const std::stop_token& stop) override {
     // Let hot-plug callbacks run while waiting: an arrival ends the wait at once. A device
     // that has just arrived may not answer yet (still initialising, or udev not done with
     // its permissions): it is tried again every 100 ms for two seconds, then at the rescan
@@ -308,26 +173,124 @@ class UsbSource final : public ImuSource {
       libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);
     }
     if (arrived_.exchange(false)) retry_arrival_until_ = Clock::now() + std::chrono::seconds(2);
-    if (stop.stop_requested()) return;
-    if (!openDevice()) return;
-    retry_arrival_until_ = {};
-    if (!sendCommands(profile_.start, "start")) {
-      closeDevice();
-      return;
-    }
-    parser_->resync();
-    countReconnect();
-    setStatus(ConnectionStatus::Streaming);
+    return !stop.stop_requested();
   }
 
-  DeviceProfile profile_;
-  std::optional<ReportParser> parser_;
+ private:
+  // One asynchronous IN transfer and the buffer it reads into. The buffer is allocated once
+  // (the profile's report length) and lives as long as the transfer: neither is freed or
+  // reallocated while libusb may still call back for it.
+  struct Slot {
+    libusb_transfer* transfer = nullptr;
+    std::vector<unsigned char> buffer;
+    bool in_flight = false;
+  };
+
+  static int LIBUSB_CALL onHotplug(libusb_context*, libusb_device*, libusb_hotplug_event,
+                                   void* self) {
+    static_cast<UsbSource*>(self)->arrived_ = true;
+    return 0;  // stay registered
+  }
+
+  static void LIBUSB_CALL onTransfer(libusb_transfer* t) {
+    static_cast<UsbSource*>(t->user_data)->completed(t);
+  }
+
+  // Runs on the reader thread, inside libusb_handle_events.
+  void completed(libusb_transfer* t) {
+    switch (t->status) {
+      case LIBUSB_TRANSFER_COMPLETED:
+        deliver(std::span(t->buffer, static_cast<std::size_t>(t->actual_length)));
+        consecutive_errors_ = 0;
+        break;
+      case LIBUSB_TRANSFER_TIMED_OUT:
+        break;
+      case LIBUSB_TRANSFER_NO_DEVICE:
+        lost_device_ = true;
+        break;
+      case LIBUSB_TRANSFER_CANCELLED:
+        break;
+      default:  // ERROR, STALL, OVERFLOW: a bad packet; many in a row: the device is gone
+        countMalformed();
+        if (++consecutive_errors_ > 20) lost_device_ = true;
+        break;
+    }
+    if (t->status != LIBUSB_TRANSFER_CANCELLED && !lost_device_ && !stopping_) {
+      if (libusb_submit_transfer(t) == 0) return;
+      lost_device_ = true;
+    }
+    for (Slot& slot : slots_) {
+      if (slot.transfer == t && slot.in_flight) {
+        slot.in_flight = false;
+        --in_flight_;
+      }
+    }
+  }
+
+  void submitTransfers() {
+    const int length = profile_.report.length;
+    for (Slot& slot : slots_) {
+      if (slot.in_flight) continue;
+      if (!slot.transfer) slot.transfer = libusb_alloc_transfer(0);
+      if (!slot.transfer) return;
+      slot.buffer.resize(static_cast<std::size_t>(length));  // not in flight: safe to resize
+      libusb_transfer* t = slot.transfer;
+      if (profile_.interrupt) {
+        libusb_fill_interrupt_transfer(t, handle_, profile_.in_endpoint, slot.buffer.data(), length,
+                                       &UsbSource::onTransfer, this, 0);
+      } else {
+        libusb_fill_bulk_transfer(t, handle_, profile_.in_endpoint, slot.buffer.data(), length,
+                                  &UsbSource::onTransfer, this, 0);
+      }
+      const int r = libusb_submit_transfer(t);
+      if (r == 0) {
+        slot.in_flight = true;
+        ++in_flight_;
+      } else if (r == LIBUSB_ERROR_NO_DEVICE) {
+        lost_device_ = true;
+        return;
+      }
+    }
+  }
+
+  // Cancels every transfer in flight and waits for each one's callback: only then may its
+  // transfer and buffer go, and `this` with them. The kernel completes a cancelled URB at
+  // once; a device (or an emulation) that has not after kDrainLimit is cut off by closing
+  // the handle, after which libusb never calls back for those transfers (libusb_close takes
+  // them off its in-flight list), so they are safe to free too.
+  void drainTransfers() {
+    constexpr auto kDrainLimit = std::chrono::seconds(5);
+    stopping_ = true;
+    for (Slot& slot : slots_) {
+      if (slot.in_flight) libusb_cancel_transfer(slot.transfer);
+    }
+    const auto deadline = Clock::now() + kDrainLimit;
+    while (in_flight_ > 0 && Clock::now() < deadline) {
+      timeval tv{0, 20000};
+      libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);
+    }
+    if (in_flight_ > 0) {
+      closeDevice();  // no callback can come for them any more
+      for (Slot& slot : slots_) slot.in_flight = false;
+      in_flight_ = 0;
+    }
+    freeTransfers();
+    stopping_ = false;
+  }
+
+  // Frees every transfer and buffer; none is in flight (drainTransfers, or never submitted).
+  void freeTransfers() {
+    for (Slot& slot : slots_) {
+      if (slot.in_flight) continue;  // (never: drained first)
+      if (slot.transfer) libusb_free_transfer(slot.transfer);
+      slot.transfer = nullptr;
+      slot.buffer = {};
+    }
+  }
+
   libusb_context* ctx_ = nullptr;
   libusb_device_handle* handle_ = nullptr;
-  std::string want_serial_;
-  libusb_transfer* transfers_[kTransfers] = {};
-  std::vector<std::vector<unsigned char>> buffers_;
-  std::vector<Sample> frames_;
+  std::array<Slot, kTransfers> slots_;
   int in_flight_ = 0;           // reader thread only
   bool lost_device_ = false;    // reader thread only
   bool stopping_ = false;       // reader thread only
@@ -336,7 +299,6 @@ class UsbSource final : public ImuSource {
   Clock::time_point retry_arrival_until_{};  // reader thread only
   bool hotplug_ = false;
   libusb_hotplug_callback_handle hotplug_handle_{};
-  Clock::time_point started_ = Clock::now();
 };
 
 }  // namespace

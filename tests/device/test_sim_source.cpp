@@ -29,6 +29,28 @@ std::vector<Sample> collect(ImuSource& source, std::size_t count,
   return all;
 }
 
+// start() and stop() from several threads at once: serialised, never a double join (which
+// threw std::system_error and ended the program).
+TEST(SimSource, StartAndStopMayBeCalledFromManyThreadsAtOnce) {
+  auto source = openSource("sim:5");
+  ASSERT_TRUE(source.ok()) << source.error().message;
+  ImuSource& sim = **source;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&sim] {
+      for (int k = 0; k < 150; ++k) {
+        EXPECT_TRUE(sim.start().ok());
+        sim.stop();
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(sim.status(), ConnectionStatus::Open);
+  ASSERT_TRUE(sim.start().ok());
+  EXPECT_GE(collect(sim, 5).size(), 5u);
+  sim.stop();
+}
+
 TEST(SimSource, OpensByDefaultSpecAndDescribesItself) {
   auto source = openSource("sim:7");
   ASSERT_TRUE(source.ok()) << source.error().message;

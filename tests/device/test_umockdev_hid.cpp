@@ -94,6 +94,10 @@ TEST(UmockdevHid, EnumeratesStreamsCountsLossesAndReconnects) {
   EXPECT_EQ(dev.info().name, "icocal reference mu-IMU");
   EXPECT_EQ(dev.info().serial, "REF-0001");
   EXPECT_EQ(dev.info().input.sensitivity, 256.0);
+  const auto started = std::chrono::steady_clock::now();
+  auto since_start = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
   ASSERT_TRUE(dev.start().ok());
 
   auto samples = testing::readAtLeast(dev, 8);
@@ -123,15 +127,23 @@ TEST(UmockdevHid, EnumeratesStreamsCountsLossesAndReconnects) {
   second.read(10, reference::encodeReport(100, frames(100, 2), 2200));
   second.read(10, reference::encodeReport(102, frames(102, 2), 2200));
   second.write(kStop);
+  const double replugged = since_start();
   plugIn(tb, second, "second.script", 1);
   ASSERT_TRUE(testing::waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
   samples = testing::readAtLeast(dev, 4);
+  const double received = since_start();
   ASSERT_EQ(samples.size(), 4u);
   EXPECT_EQ(samples[0].axes[0], 100.0);
   EXPECT_EQ(samples[3].axes[0], 103.0);
-  EXPECT_FALSE(samples[0].afterGap());  // a restarted counter is not a loss
+  // The first sample after the outage flags the gap and is on the host clock (when it came),
+  // not 10 ms after the last sample before the unplug as if there had been no outage.
+  EXPECT_TRUE(samples[0].afterGap());
+  EXPECT_FALSE(samples[1].afterGap());
+  EXPECT_GT(samples[0].t, replugged - 0.05) << "the old frame index gave ~0.12 s";
+  EXPECT_LT(samples[0].t, received + 0.05);
+  EXPECT_NEAR(samples[3].t - samples[0].t, 3.0 / 100.0, 1e-9);  // the device's rate again
   EXPECT_EQ(dev.counters().reconnects, 1u);
-  EXPECT_EQ(dev.counters().dropped_gap, 3u);
+  EXPECT_EQ(dev.counters().dropped_gap, 3u);  // a restarted counter is not a counted loss
   dev.stop();
   EXPECT_EQ(dev.status(), ConnectionStatus::Open);
 }

@@ -61,6 +61,18 @@ class EmulatedImu {
     std::lock_guard lock(mutex_);
     return rate_;
   }
+  /// A device slow to give back cancelled URBs: each completes this long after its discard
+  /// (the kernel gives them back at once; the source must wait for them however long).
+  void setSlowDiscard(std::chrono::milliseconds delay) {
+    std::lock_guard lock(mutex_);
+    discard_delay_ = delay;
+  }
+  /// On an unplug, complete only the URB that saw it, not the others waiting (they stay in
+  /// flight until cancelled).
+  void setHangOnUnplug(bool hang) {
+    std::lock_guard lock(mutex_);
+    hang_on_unplug_ = hang;
+  }
 
   static gboolean onIoctl(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer self) {
     return static_cast<EmulatedImu*>(self)->handle(client);
@@ -99,16 +111,26 @@ class EmulatedImu {
       return TRUE;
     }
     if (request == USBDEVFS_DISCARDURB) {
-      // Cancel: every waiting IN URB completes with -ENOENT (libusb: cancelled).
+      // Cancel: every waiting IN URB completes with -ENOENT (libusb: cancelled), at once or
+      // after the slow device's delay.
+      const auto due = std::chrono::steady_clock::now() + discard_delay_;
       for (Waiting& w : waiting_) {
         reinterpret_cast<usbdevfs_urb*>(w.urb->data)->status = -ENOENT;
-        done_.push_back(w.urb);
+        if (discard_delay_.count() > 0) {
+          cancelled_.push_back({w.urb, due});
+        } else {
+          done_.push_back(w.urb);
+        }
       }
       waiting_.clear();
       umockdev_ioctl_client_complete(c, 0, 0);
       return TRUE;
     }
     if (request == USBDEVFS_REAPURB || request == USBDEVFS_REAPURBNDELAY) {
+      while (!cancelled_.empty() && cancelled_.front().due <= std::chrono::steady_clock::now()) {
+        done_.push_back(cancelled_.front().urb);
+        cancelled_.pop_front();
+      }
       feed();
       if (done_.empty()) {
         umockdev_ioctl_client_complete(c, -1, unplugged_ ? ENODEV : EAGAIN);
@@ -136,11 +158,13 @@ class EmulatedImu {
     if (p.unplug) {
       urb->status = -ENODEV;  // -19: the device went away
       unplugged_ = true;
-      for (Waiting& other : waiting_) {
-        reinterpret_cast<usbdevfs_urb*>(other.urb->data)->status = -ENODEV;
-        done_.push_back(other.urb);
+      if (!hang_on_unplug_) {
+        for (Waiting& other : waiting_) {
+          reinterpret_cast<usbdevfs_urb*>(other.urb->data)->status = -ENODEV;
+          done_.push_back(other.urb);
+        }
+        waiting_.clear();
       }
-      waiting_.clear();
     } else {
       const int n = std::min<int>(w.length, static_cast<int>(p.bytes.size()));
       std::copy(p.bytes.begin(), p.bytes.begin() + n, w.buffer);
@@ -189,10 +213,17 @@ class EmulatedImu {
     std::uint8_t* buffer;
     int length;
   };
+  struct Cancelled {
+    UMockdevIoctlData* urb;
+    std::chrono::steady_clock::time_point due;
+  };
   mutable std::mutex mutex_;
   std::deque<Packet> queue_;
   std::deque<Waiting> waiting_;
   std::deque<UMockdevIoctlData*> done_;
+  std::deque<Cancelled> cancelled_;
+  std::chrono::milliseconds discard_delay_{0};
+  bool hang_on_unplug_ = false;
   bool started_ = false;
   bool unplugged_ = false;
   int starts_ = 0, stops_ = 0, rate_ = 0;
@@ -312,7 +343,9 @@ TEST_F(UmockdevUsb, StreamsBulkReportsSurvivesAnUnplugAndReconnects) {
   samples = testing::readAtLeast(dev, 4);
   ASSERT_EQ(samples.size(), 4u);
   EXPECT_EQ(samples[0].axes[0], 100.0);
-  EXPECT_FALSE(samples[0].afterGap());
+  EXPECT_TRUE(samples[0].afterGap());  // the outage is a gap (a restarted counter: no loss)
+  EXPECT_FALSE(samples[1].afterGap());
+  EXPECT_EQ(c.dropped_gap, 3u);
   EXPECT_EQ(imu.starts(), 2);
   EXPECT_EQ(dev.counters().reconnects, 1u);
   dev.stop();
@@ -354,6 +387,56 @@ TEST_F(UmockdevUsb, AHotPlugArrivalReopensTheDeviceWithoutARescan) {
   EXPECT_EQ(dev.counters().reconnects, 1u);
   dev.stop();
   source->reset();
+}
+
+// Transfer lifetime: cancelled transfers that come back late (1.5 s, past the 1 s the source
+// used to wait) are waited for before their transfers and buffers are freed or reused, so
+// the reconnect streams again and ASan sees no use after free and no leak.
+TEST_F(UmockdevUsb, TransfersThatCompleteLateSurviveAReconnect) {
+  EmulatedImu& imu = imu_;
+  imu.setSlowDiscard(1500ms);
+  imu.setHangOnUnplug(true);  // the other three IN transfers stay in flight
+  imu.push({report(0, 0, 3)});
+  imu.push({{}, true});  // unplug
+
+  auto source = openSource("usb:1209:a346");
+  ASSERT_TRUE(source.ok()) << source.error().message;
+  ImuSource& dev = **source;
+  ASSERT_TRUE(dev.start().ok());
+  ASSERT_EQ(testing::readAtLeast(dev, 3).size(), 3u);
+  ASSERT_TRUE(testing::waitFor(dev, ConnectionStatus::Disconnected, 5s))
+      << statusName(dev.status());
+
+  imu.push({report(3, 3, 4)});
+  imu.replug();
+  ASSERT_TRUE(testing::waitFor(dev, ConnectionStatus::Streaming, 5s)) << dev.statusMessage();
+  const auto samples = testing::readAtLeast(dev, 4);
+  ASSERT_EQ(samples.size(), 4u) << "no transfer was submitted after the reconnect";
+  EXPECT_EQ(samples[0].axes[0], 3.0);
+  EXPECT_EQ(samples[3].axes[0], 6.0);
+  EXPECT_EQ(dev.counters().reconnects, 1u);
+  dev.stop();
+  EXPECT_EQ(imu.stops(), 1);
+  source->reset();
+}
+
+// A device that never sends anything and gives cancelled transfers back late: destroying the
+// source waits for every callback (none may reach a destroyed source), frees every transfer
+// (LeakSanitizer checks), and still sends the stop command.
+TEST_F(UmockdevUsb, ASourceWhoseTransfersNeverCompleteIsDestroyedCleanly) {
+  EmulatedImu& imu = imu_;
+  imu.setSlowDiscard(1500ms);
+  auto source = openSource("usb:1209:a346");
+  ASSERT_TRUE(source.ok()) << source.error().message;
+  ASSERT_TRUE((*source)->start().ok());
+  std::this_thread::sleep_for(200ms);  // four IN transfers in flight, none ever completes
+  EXPECT_EQ((*source)->status(), ConnectionStatus::Streaming);
+  EXPECT_EQ((*source)->counters().samples, 0u);
+  const auto t0 = std::chrono::steady_clock::now();
+  source->reset();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 6s);
+  EXPECT_EQ(imu.stops(), 1);
+  EXPECT_EQ(imu.starts(), 1);
 }
 
 }  // namespace
