@@ -580,7 +580,7 @@ Status calibrationFitsInput(const CalibrationFile& cal, const RecordingReader& i
   }
   if (input.info().axes_in_g && cal.sensor.input.sensitivity != 1.0)
     return Error{input.path() + " gives its axes in g, but the calibration " +
-                 "expects raw units (" + format("%g", cal.sensor.input.sensitivity) +
+                 "expects raw units (" + generalText(cal.sensor.input.sensitivity, 6) +
                  " per g): calibrate from a recording in g (e.g. this file) and apply that"};
   if (cal.temperature && !input.info().has_temperature && std::isnan(use.temperature_c))
     return Error{"the calibration has a temperature term (" +
@@ -612,7 +612,7 @@ std::string describeTemperatureTerm(const CalibrationFile& cal, const ApplySumma
   if (s.temperature_own) text += samples(s.temperature_own) + " at their own temperature";
   if (s.temperature_given)
     text += std::string(s.temperature_own ? ", " : "") + samples(s.temperature_given) +
-            " without one at " + format("%g", use.temperature_c) + " °C (--temperature)";
+            " without one at " + generalText(use.temperature_c, 6) + " °C (--temperature)";
   if (!s.temperature_own && !s.temperature_given) text += "no samples";
   return text;
 }
