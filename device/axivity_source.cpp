@@ -6,6 +6,7 @@
 #include <deque>
 #include <mutex>
 
+#include "core/capture/saturation.hpp"
 #include "device/axivity.hpp"
 #include "device/factories.hpp"
 
@@ -56,6 +57,7 @@ class AxivitySource final : public ImuSource, public axivity::LiveDevice {
  protected:
   Status beginStreaming() override {
     started_ = Clock::now();
+    gap_pending_ = false;
     return startStream();
   }
 
@@ -109,10 +111,13 @@ class AxivitySource final : public ImuSource, public axivity::LiveDevice {
       }
       Sample s;
       s.t = std::chrono::duration<double>(Clock::now() - started_).count();
-      for (std::size_t i = 0; i < 3; ++i) {
-        s.axes[i] = v[i];
-        if (std::abs(v[i] / info_.input.sensitivity) >= info_.input.range_g)
-          s.flags |= kSampleSaturated;
+      for (std::size_t i = 0; i < 3; ++i) s.axes[i] = v[i];
+      // The rule of core/capture/saturation.hpp: the AX3's ceiling at ±8 g is 2047 counts
+      // (7.996 g), the AX6's 32767 (7.9998 g), both within one count of full scale.
+      if (readingSaturated(s, info_.input)) s.flags |= kSampleSaturated;
+      if (gap_pending_) {  // the first line after a reconnect follows the outage
+        s.flags |= kSampleSequenceGap;
+        gap_pending_ = false;
       }
       if (ax6) {
         axivity::GyroSample g;
@@ -189,6 +194,9 @@ class AxivitySource final : public ImuSource, public axivity::LiveDevice {
     if (!waitForRescan(stop)) return;
     Status c = connect(/*first=*/false);
     if (c && startStream()) {
+      // Lines are stamped by the host clock, so the outage shows as a jump in t; the first
+      // line after it also carries the gap flag, as the HID and USB sources do.
+      gap_pending_ = true;
       countReconnect();
       setStatus(ConnectionStatus::Streaming);
     } else {
@@ -201,6 +209,7 @@ class AxivitySource final : public ImuSource, public axivity::LiveDevice {
   axivity::Identity identity_;
   axivity::RateSetting found_;
   bool rate_changed_ = false;
+  bool gap_pending_ = false;  ///< reader thread (and beginStreaming, before it starts)
   Clock::time_point started_ = Clock::now();
   std::mutex gyro_mutex_;
   std::deque<axivity::GyroSample> gyro_;

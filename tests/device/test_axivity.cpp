@@ -266,6 +266,41 @@ TEST(AxivityEmulated, Ax6ScalesBy4096AndCarriesTheGyroscope) {
   EXPECT_LT(hz, 120.0);
 }
 
+// The rule of core/capture/saturation.hpp: within one count of full scale. At ±8 g the AX3's
+// preview reads −2048..2047 (1/256 g) and the AX6's −32768..32767 (1/4096 g): the ceilings,
+// 7.996 g and 7.9998 g, are clipped readings below 8 g.
+TEST(AxivityEmulated, TheCeilingOfEitherModelIsSaturated) {
+  struct Case {
+    bool ax6;
+    std::array<int, 6> counts;
+    bool saturated;
+  };
+  const Case cases[] = {
+      {false, {2047, 0, 256, 0, 0, 0}, true},      {false, {0, -2048, 256, 0, 0, 0}, true},
+      {false, {2046, -2046, 256, 0, 0, 0}, false}, {true, {0, 0, 32767, 0, 0, 0}, true},
+      {true, {-32768, 0, 4096, 0, 0, 0}, true},    {true, {32766, 0, 4096, 0, 0, 0}, false},
+  };
+  for (const Case& c : cases) {
+    AxivityEmulatorOptions o;
+    o.ax6 = c.ax6;
+    o.fixed_counts = c.counts;
+    AxivityEmulator device(o);
+    auto source = openSource("axivity:" + device.port());
+    ASSERT_TRUE(source.ok()) << source.error().message;
+    ImuSource& dev = **source;
+    EXPECT_EQ(dev.info().input.range_g, 8.0);
+    ASSERT_TRUE(dev.start().ok());
+    const auto samples = testing::readAtLeast(dev, 5);
+    dev.stop();
+    ASSERT_GE(samples.size(), 5u);
+    for (const Sample& s : samples) {
+      EXPECT_EQ(s.axes[0], c.counts[0]);
+      EXPECT_EQ(s.saturated(), c.saturated)
+          << (c.ax6 ? "AX6 " : "AX3 ") << c.counts[0] << "," << c.counts[1] << "," << c.counts[2];
+    }
+  }
+}
+
 TEST(AxivityEmulated, UnplugMidStreamSetsTheStatusAndReconnects) {
   AxivityEmulatorOptions o = tourOptions();
   o.tour.endless = true;
@@ -276,19 +311,29 @@ TEST(AxivityEmulated, UnplugMidStreamSetsTheStatusAndReconnects) {
   ASSERT_TRUE(source.ok()) << source.error().message;
   ImuSource& ax3 = **source;
   ASSERT_TRUE(ax3.start().ok());
-  ASSERT_GE(testing::readAtLeast(ax3, 10).size(), 10u);
+  const auto streamed = testing::readAtLeast(ax3, 10);
+  ASSERT_GE(streamed.size(), 10u);
   device.unplug();
   ASSERT_TRUE(testing::waitFor(ax3, ConnectionStatus::Disconnected, 3s))
       << statusName(ax3.status());
   EXPECT_NE(ax3.statusMessage().find("went away"), std::string::npos) << ax3.statusMessage();
   std::this_thread::sleep_for(200ms);  // still away: the rescans find nothing
   EXPECT_EQ(ax3.status(), ConnectionStatus::Disconnected);
+  // Everything from before the unplug (the port is closed now: nothing more arrives).
+  std::vector<Sample> before(4096);
+  const std::size_t n_before = ax3.read(before);
+  const double last_before = n_before > 0 ? before[n_before - 1].t : streamed.back().t;
+  for (std::size_t k = 0; k < n_before; ++k) EXPECT_FALSE(before[k].afterGap()) << k;
   device.replug();
   ASSERT_TRUE(testing::waitFor(ax3, ConnectionStatus::Streaming, 3s)) << ax3.statusMessage();
   EXPECT_EQ(ax3.counters().reconnects, 1u);
-  std::vector<Sample> drain(4096);
-  (void)ax3.read(drain);
-  EXPECT_GE(testing::readAtLeast(ax3, 10).size(), 10u);
+  const auto after = testing::readAtLeast(ax3, 10);
+  ASSERT_GE(after.size(), 10u);
+  // The first sample after the outage carries the gap flag, and its host-clock time shows the
+  // outage (at least the 200 ms it was away), the next ones carry no flag.
+  EXPECT_TRUE(after[0].afterGap());
+  EXPECT_GT(after[0].t - last_before, 0.2);
+  for (std::size_t k = 1; k < after.size(); ++k) EXPECT_FALSE(after[k].afterGap()) << k;
   ax3.stop();
   EXPECT_EQ(device.rateCode(), 138);
   EXPECT_FALSE(device.received("COMMIT"));
