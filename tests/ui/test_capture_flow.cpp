@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -212,6 +214,52 @@ TEST(CaptureFlow, TheJournalReopensWhereTheSessionStopped) {
   ASSERT_TRUE(c.start(s).ok());
   EXPECT_EQ(s.snapshot.poses.size(), poses_before);
   EXPECT_NE(s.notice.find("Reopened"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 11 item 11: one damaged line in the middle used to refuse the whole journal, and the
+// app set it aside as unreadable and started empty. Now it reopens with every intact pose,
+// says what was lost, and keeps the original.
+TEST(CaptureFlow, AJournalWithADamagedMiddleLineReopensWithTheOtherPoses) {
+  const auto dir = tempDir("damagedjournal");
+  const std::string journal = (dir / "session.jsonl").string();
+  {
+    AppOptions o = demoOptions();
+    o.journal = journal;
+    AppState s;
+    CaptureController c(o, s);
+    ASSERT_TRUE(c.start(s).ok());
+    while (s.snapshot.poses.size() < 5 && !c.demoFinished()) runFrames(c, s, 1);
+    ASSERT_EQ(s.snapshot.poses.size(), 5u);
+  }
+  // Cut the second capture line in half (as a crash in mid-write of a copy might).
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(journal);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  int captures = 0;
+  for (std::string& line : lines) {
+    if (line.find("\"op\":\"capture\"") == std::string::npos) continue;
+    if (++captures == 2) line = line.substr(0, line.size() / 2);
+  }
+  ASSERT_EQ(captures, 5);
+  {
+    std::ofstream out(journal, std::ios::trunc);
+    for (const std::string& line : lines) out << line << "\n";
+  }
+  AppOptions o;
+  o.journal = journal;
+  o.source = "none";
+  AppState s;
+  CaptureController c(o, s);
+  ASSERT_TRUE(c.start(s).ok());
+  EXPECT_EQ(s.snapshot.poses.size(), 4u) << s.notice;
+  EXPECT_NE(s.notice.find("1 damaged line skipped"), std::string::npos) << s.notice;
+  EXPECT_NE(s.notice.find("Reopened with 4 captured poses"), std::string::npos) << s.notice;
+  EXPECT_TRUE(std::filesystem::exists(journal + ".damaged-1"));
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find("unreadable"), std::string::npos) << e.path();
   std::filesystem::remove_all(dir);
 }
 
