@@ -67,6 +67,7 @@ struct StreamArgs {
   std::string profile;
   std::string profile_dir;
   double sim_rate_hz = 100.0;
+  double sim_speed = 1.0;
   bool fast = false;
 };
 
@@ -75,10 +76,16 @@ int runStream(const StreamArgs& args) {
     std::fprintf(stderr, "icocal stream: --seconds must be in (0, 86400] (got %g)\n", args.seconds);
     return 2;
   }
+  if (!(args.sim_speed >= 1.0) || args.sim_speed > 1000.0) {
+    std::fprintf(stderr, "icocal stream: --sim-speed must be in [1, 1000] (got %g)\n",
+                 args.sim_speed);
+    return 2;
+  }
   SourceOptions options;
   options.profile = args.profile;
   options.profile_dir = args.profile_dir;
   options.sim_rate_hz = args.sim_rate_hz;
+  options.sim_speed = args.sim_speed;
   options.replay_speed = args.fast ? 0.0 : 1.0;
   auto opened = openSource(args.source, options);
   if (!opened) {
@@ -217,6 +224,10 @@ void addStreamCommand(CLI::App& cli, Run& run) {
   cmd->add_option("--profile", args->profile, "Device profile to use (name or .json file)");
   cmd->add_option("--profiles", args->profile_dir, "Directory of device profiles (*.json)");
   cmd->add_option("--sim-rate", args->sim_rate_hz, "Output data rate of the simulator (Hz)")
+      ->capture_default_str();
+  cmd->add_option("--sim-speed", args->sim_speed,
+                  "Run the simulator this many times faster than real time (its timestamps "
+                  "unchanged: a 60 s tour at 30 takes 2 s); 1 to 1000")
       ->capture_default_str();
   cmd->add_flag("--fast", args->fast, "Replay a recording as fast as possible");
   cmd->callback([args, &run] { run = [args] { return runStream(*args); }; });

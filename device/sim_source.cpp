@@ -64,11 +64,12 @@ class SimulatedSource final : public ImuSource, public SimulatorControl {
     const double dt = 1.0 / info_.rate_hz;
     const auto started = Clock::now();
     const double t0 = next_t_;
+    const double speed = options_.sim_speed > 0.0 ? options_.sim_speed : 1.0;
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     bool gap = false;
     while (!stop.stop_requested()) {
       const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
-      const double due = t0 + elapsed;
+      const double due = t0 + elapsed * speed;
       {
         std::lock_guard lock(mutex_);
         while (next_t_ <= due) {
