@@ -71,6 +71,7 @@ std::string recordTo(const std::string& path) {
     samples[i].axes = {12.5, -256.125, 1.0 / 3.0};
     samples[i].temperature = 23.625f;
   }
+  samples[1].flags = kSampleSaturated | kSampleSequenceGap;
   EXPECT_TRUE(rec->write(samples).ok());
   EXPECT_TRUE(rec->close().ok());
   return slurp(path);
@@ -82,7 +83,9 @@ TEST(Locale, RecorderOutputIsTheSameUnderGermanLocale) {
   inLocale(kGerman, [&] { de_text = recordTo(tempPath("de.csv")); });
   EXPECT_EQ(de_text, c_text);
   EXPECT_NE(c_text.find("# sensitivity_per_g: 256.25\n"), std::string::npos) << c_text;
-  EXPECT_NE(c_text.find("\n12.500000,12.5,-256.125,0.333333333,23.625\n"), std::string::npos)
+  EXPECT_NE(c_text.find("t,x,y,z,temp,flags\n12.500000,12.5,-256.125,0.333333333,23.625,0\n"
+                        "12.500312,12.5,-256.125,0.333333333,23.625,3\n"),
+            std::string::npos)
       << c_text;
 }
 
