@@ -202,7 +202,7 @@ TEST(JournalJson, EveryFieldIsRangeCheckedAndNamed) {
       {"/uncalibrated_tolerance_deg", "settings.uncalibrated_tolerance_deg"},
       {"/stillness/max_sd_g", "settings.stillness.max_sd_g"},
       {"/stillness/max_gap_s", "settings.stillness.max_gap_s"},
-      {"/outlier_factor", "settings.outlier_factor"},
+      {"/verdict/outlier_family_alpha", "settings.verdict.outlier_family_alpha"},
       {"/fit/tolerance", "settings.fit.tolerance"},
       {"/verdict/max_scale_stderr", "settings.verdict.max_scale_stderr"},
   };
@@ -218,6 +218,14 @@ TEST(JournalJson, EveryFieldIsRangeCheckedAndNamed) {
   nlohmann::json settings = toJson(SessionOptions{});
   settings["fit"]["max_iterations"] = std::uint64_t{4294967297};  // wraps to 1 as int
   EXPECT_NE(message(sessionOptionsFromJson(settings)).find("settings.fit.max_iterations"),
+            std::string::npos);
+  settings = toJson(SessionOptions{});
+  settings["fit"]["pose_model_error_g"] = -0.001;
+  EXPECT_NE(message(sessionOptionsFromJson(settings)).find("settings.fit.pose_model_error_g"),
+            std::string::npos);
+  settings = toJson(SessionOptions{});
+  settings["verdict"]["outlier_prior_dof"] = -1;
+  EXPECT_NE(message(sessionOptionsFromJson(settings)).find("settings.verdict.outlier_prior_dof"),
             std::string::npos);
   settings = toJson(SessionOptions{});
   settings["verdict"]["min_d_efficiency"] = 1.5;
