@@ -62,10 +62,15 @@ class ProgressBar {
 };
 
 int runApply(const ApplyArgs& args) {
-  auto cal = readCalibrationFile(args.calibration);
-  if (!cal) {
-    std::fprintf(stderr, "icocal apply: %s\n", cal.error().message.c_str());
-    return 1;
+  // --cal auto: the calibration in the recording's own header (read once the input is open).
+  const bool from_key = args.calibration == "auto";
+  Result<CalibrationFile> cal = Error{""};
+  if (!from_key) {
+    cal = readCalibrationFile(args.calibration);
+    if (!cal) {
+      std::fprintf(stderr, "icocal apply: %s\n", cal.error().message.c_str());
+      return 1;
+    }
   }
   if (args.output != "-" && sameFile(args.input, args.output)) {
     std::fprintf(stderr, "icocal apply: the output %s is the input; choose another file\n",
@@ -77,6 +82,14 @@ int runApply(const ApplyArgs& args) {
     std::fprintf(stderr, "icocal apply: %s\n", input.error().message.c_str());
     return 1;
   }
+  if (from_key) {
+    cal = calibrationFromRecording(*input);
+    if (!cal) {
+      std::fprintf(stderr, "icocal apply: %s\n", cal.error().message.c_str());
+      return 1;
+    }
+  }
+  const std::string cal_name = from_key ? "the _icocal key in its header" : args.calibration;
   ProgressBar bar;
   ApplyProgress progress;
   if (!args.quiet && ::isatty(STDERR_FILENO) && input->totalBytes() >= kProgressMinBytes)
@@ -97,7 +110,7 @@ int runApply(const ApplyArgs& args) {
     std::fprintf(stderr,
                  "icocal apply: %zu samples of %s calibrated with %s (%s, %s) -> %s, "
                  "%.1f MB in + %.1f MB out in %.2f s\n",
-                 s.samples, args.input.c_str(), args.calibration.c_str(), cal->sensor.name.c_str(),
+                 s.samples, args.input.c_str(), cal_name.c_str(), cal->sensor.name.c_str(),
                  cal->created.c_str(), args.output.c_str(), double(s.bytes_in) / 1e6,
                  double(s.bytes_out) / 1e6, seconds);
   // What was done with the temperature term is said even with --quiet: it changes every value.
@@ -153,7 +166,11 @@ void addApplyCommand(CLI::App& cli, Run& run) {
       "or S (V + O + K (T - T0)) with a temperature term, written as CSV t,x,y,z in g. A file "
       "marked failed is refused. Exit status 3 when malformed rows or damaged blocks were "
       "skipped.");
-  cmd->add_option("--cal,-c", args->calibration, "Calibration file (*.icocal.json)")->required();
+  cmd->add_option("--cal,-c", args->calibration,
+                  "Calibration file (*.icocal.json), or 'auto': the _icocal key in the "
+                  "recording's header (an Axivity .cwa whose device was given one with `icocal "
+                  "send`)")
+      ->required();
   cmd->add_option("--input,-i", args->input,
                   "Recording in the calibration's raw units: CSV or whitespace-separated (header "
                   "t,x,y,z, x,y,z or none), or a .cwa, .gt3x or GENEActiv .bin file (in g); '-' "

@@ -37,7 +37,8 @@ bool sameFile(const std::string& a, const std::string& b) {
 
 int runConvert(const ConvertArgs& args) {
   std::optional<CalibrationFile> cal;
-  if (!args.calibration.empty()) {
+  const bool from_key = args.calibration == "auto";
+  if (!args.calibration.empty() && !from_key) {
     auto file = readCalibrationFile(args.calibration);
     if (!file) {
       std::fprintf(stderr, "icocal convert: %s\n", file.error().message.c_str());
@@ -58,6 +59,15 @@ int runConvert(const ConvertArgs& args) {
   if (!input) {
     std::fprintf(stderr, "icocal convert: %s\n", input.error().message.c_str());
     return 1;
+  }
+  if (from_key) {
+    // --cal auto: the calibration in the recording's own header.
+    auto file = calibrationFromRecording(*input);
+    if (!file) {
+      std::fprintf(stderr, "icocal convert: %s\n", file.error().message.c_str());
+      return 1;
+    }
+    cal = std::move(file).value();
   }
   RecordingCsvOptions options;
   options.always_temperature = true;
@@ -87,9 +97,15 @@ int runConvert(const ConvertArgs& args) {
   const ApplySummary& s = *summary;
   const ReadCounts& counts = input->counts();
   if (!args.quiet)
-    std::fprintf(stderr, "icocal convert: %zu samples of %s (%s) -> %s%s\n", s.samples,
-                 args.input.c_str(), input->describe().c_str(), args.output.c_str(),
-                 cal ? (", calibrated with " + args.calibration).c_str() : "");
+    std::fprintf(
+        stderr, "icocal convert: %zu samples of %s (%s) -> %s%s\n", s.samples, args.input.c_str(),
+        input->describe().c_str(), args.output.c_str(),
+        cal ? (", calibrated with " + (from_key ? std::string("the _icocal key in its "
+                                                              "header (" +
+                                                              cal->created.substr(0, 10) + ")")
+                                                : args.calibration))
+                  .c_str()
+            : "");
   if (cal) {
     if (const std::string t = describeTemperatureTerm(*cal, s, args.use); !t.empty())
       std::fprintf(stderr, "icocal convert: %s\n", t.c_str());
@@ -130,7 +146,8 @@ void addConvertCommand(CLI::App& cli, Run& run) {
       ->required();
   cmd->add_option("--output,-o", args->output, "CSV to write; '-' for standard output")->required();
   cmd->add_option("--cal,-c", args->calibration,
-                  "Calibrate with this file (*.icocal.json), as `icocal apply` does");
+                  "Calibrate with this file (*.icocal.json), as `icocal apply` does; 'auto': "
+                  "with the _icocal key in the recording's header");
   cmd->add_option("--temperature", args->use.temperature_c,
                   "With --cal: temperature (°C) for its temperature term where the recording "
                   "gives none")

@@ -7,6 +7,7 @@
 #include "app/commands.hpp"
 #include "core/files/axivity_key.hpp"
 #include "core/files/calibration_file.hpp"
+#include "core/files/export.hpp"
 #include "device/axivity.hpp"
 
 namespace icocal::cli {
@@ -32,6 +33,11 @@ int runSend(const SendArgs& args) {
     return 2;
   }
   spec.remove_prefix(spec.size() > 7 ? 8 : 7);
+  // The key carries S and O only: a calibration that needs more would be wrong on the device.
+  if (auto key = icocalKeyValueFor(*cal, args.calibration); !key) {
+    std::fprintf(stderr, "icocal send: %s\n", key.error().message.c_str());
+    return 1;
+  }
   // The date of the calibration (YYYY-MM-DD… in the file), as YYYYMMDD.
   std::string date;
   for (const char ch : cal->created) {

@@ -10,6 +10,7 @@
 #include "core/capture/free_living.hpp"
 #include "core/files/calibration_file.hpp"
 #include "core/files/cwa_writer.hpp"
+#include "core/files/export.hpp"
 
 namespace icocal::cli {
 namespace {
@@ -24,7 +25,8 @@ struct SimulateArgs {
   double idle_sleep_minutes = 0.0;
   bool no_temperature = false;
   std::string truth_out;
-  std::string only;  ///< "", "table" (non-wear only), "still-up" (one side of the sphere)
+  std::string only;      ///< "", "table" (non-wear only), "still-up" (one side of the sphere)
+  std::string key_from;  ///< a calibration file whose _icocal key the .cwa header carries
 };
 
 int runSimulate(const SimulateArgs& a) {
@@ -48,6 +50,10 @@ int runSimulate(const SimulateArgs& a) {
       FreeLivingSimulator::randomTruth(a.truth_seed ? a.truth_seed : a.seed);
   FreeLivingSimulator sim(truth, o);
   const bool cwa = a.out.size() > 4 && a.out.compare(a.out.size() - 4, 4, ".cwa") == 0;
+  if (!a.key_from.empty() && !cwa) {
+    std::fprintf(stderr, "icocal simulate: --key-from needs a .cwa output (a CSV has no header)\n");
+    return 2;
+  }
   std::unique_ptr<CwaWriter> writer;
   std::ofstream csv;
   if (cwa) {
@@ -55,6 +61,20 @@ int runSimulate(const SimulateArgs& a) {
     w.rate_hz = a.rate_hz;
     w.range_g = o.range_g;
     w.device_id = static_cast<std::uint32_t>(10000 + a.seed % 50000);
+    if (!a.key_from.empty()) {
+      // As a device that `icocal send` wrote to puts the key in its next recording's header.
+      auto cal = readCalibrationFile(a.key_from);
+      if (!cal) {
+        std::fprintf(stderr, "icocal simulate: %s\n", cal.error().message.c_str());
+        return 1;
+      }
+      auto value = icocalKeyValueFor(*cal, a.key_from);
+      if (!value) {
+        std::fprintf(stderr, "icocal simulate: %s\n", value.error().message.c_str());
+        return 1;
+      }
+      w.annotation = {{"_study", "icocal simulate"}, {"_icocal", *value}};
+    }
     auto created = CwaWriter::create(a.out, w);
     if (!created) {
       std::fprintf(stderr, "icocal simulate: %s\n", created.error().message.c_str());
@@ -149,6 +169,9 @@ void addSimulateCommand(CLI::App& cli, Run& run) {
   cmd->add_option("--only", args->only,
                   "A degenerate week: table (non-wear only) or still-up (one side of the sphere)");
   cmd->add_option("--truth", args->truth_out, "Write the true S, O, K as JSON");
+  cmd->add_option("--key-from", args->key_from,
+                  ".cwa: carry this calibration's _icocal key in the header, as a device that "
+                  "`icocal send` wrote to does (for --cal auto)");
   cmd->callback([&run, args] { run = [args] { return runSimulate(*args); }; });
 }
 

@@ -17,6 +17,7 @@
 
 #include "core/capture/durable.hpp"
 #include "core/capture/saturation.hpp"
+#include "core/files/axivity_key.hpp"
 #include "core/model/number_text.hpp"
 
 namespace icocal {
@@ -558,12 +559,12 @@ Result<ApplySummary> writeRecordingCsv(RecordingReader& input, const std::string
 
 namespace {
 
+// Locale-free (number_text.hpp), as every other number icocal writes.
 std::string temperatureTermText(const TemperatureTerm& t) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "K = (%.3f, %.3f, %.3f) mg/°C about T0 = %.2f °C",
-                1000 * t.coefficients_g_per_c(0), 1000 * t.coefficients_g_per_c(1),
-                1000 * t.coefficients_g_per_c(2), t.reference_c);
-  return buf;
+  return "K = (" + fixedText(1000 * t.coefficients_g_per_c(0), 3) + ", " +
+         fixedText(1000 * t.coefficients_g_per_c(1), 3) + ", " +
+         fixedText(1000 * t.coefficients_g_per_c(2), 3) + ") mg/°C about T0 = " +
+         fixedText(t.reference_c, 2) + " °C";
 }
 
 }  // namespace
@@ -615,6 +616,45 @@ std::string describeTemperatureTerm(const CalibrationFile& cal, const ApplySumma
             " without one at " + generalText(use.temperature_c, 6) + " °C (--temperature)";
   if (!s.temperature_own && !s.temperature_given) text += "no samples";
   return text;
+}
+
+Result<CalibrationFile> calibrationFromRecording(const RecordingReader& input) {
+  auto key = findIcocalKey(input.info().metadata);
+  if (!key) return Error{input.path() + ": --cal auto: " + key.error().message};
+  CalibrationFile f;
+  f.sensor.name = input.info().device.empty() ? "recording " + input.path() : input.info().device;
+  f.sensor.transport = "recording";
+  f.sensor.serial = input.info().serial;
+  f.sensor.units = "g";
+  f.sensor.input.sensitivity = 1.0;
+  f.sensor.rate_hz = std::isfinite(input.info().rate_hz) ? input.info().rate_hz : 0.0;
+  const std::string& d = key->date;
+  f.created = d.substr(0, 4) + "-" + d.substr(4, 2) + "-" + d.substr(6, 2) + "T00:00:00Z";
+  f.software_version = "(the recording's _icocal key)";
+  f.fit.calibration = key->calibration;
+  f.fit.model = key->model;
+  f.sources.push_back(CalibrationSource{"device key", input.path(), 0, 0.0});
+  return f;
+}
+
+Result<std::string> icocalKeyValueFor(const CalibrationFile& cal, std::string_view name) {
+  const std::string n(name);
+  if (cal.failed)
+    return Error{n +
+                 " is marked failed (written by autocal --force); its numbers are not to be "
+                 "trusted, so it is not put in a device's key"};
+  if (cal.temperature)
+    return Error{n + " has a temperature term (" + temperatureTermText(*cal.temperature) +
+                 "), which the _icocal key (S and O only) cannot carry: a recording calibrated "
+                 "from the key would be off by K (T − T0); apply the file itself with icocal "
+                 "apply --cal FILE, or use a desk calibration"};
+  std::string date;
+  for (const char ch : cal.created) {
+    if (ch >= '0' && ch <= '9') date += ch;
+    if (date.size() == 8) break;
+  }
+  if (date.size() != 8) return Error{n + ": its 'created' time '" + cal.created + "' has no date"};
+  return encodeIcocalKeyValue(cal.calibration(), date);
 }
 
 }  // namespace icocal

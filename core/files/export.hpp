@@ -118,6 +118,18 @@ Result<ApplySummary> applyCalibrationToRecording(const CalibrationFile& calibrat
                                                  const ApplyProgress& progress = {},
                                                  const CalibrationUse& use = {});
 
+/// `--cal auto`: the calibration a recording carries in its own header — the `_icocal` key of
+/// an Axivity .cwa whose device was given one with `icocal send` (core/files/axivity_key.hpp):
+/// S and O in g, model symmetric-9, dated by the key, no temperature term and no observations
+/// (an in-memory record for apply/convert, not a file to write). Refused, saying why, when the
+/// recording has no key or a damaged one.
+Result<CalibrationFile> calibrationFromRecording(const RecordingReader& input);
+
+/// The `_icocal` key's value for a calibration file, as `icocal send` writes it: refused for a
+/// file marked failed or with a temperature term (the key carries S and O only), or without a
+/// date.
+Result<std::string> icocalKeyValueFor(const CalibrationFile& calibration, std::string_view name);
+
 /// One sentence on what was done with the temperature term, for `apply`/`convert` to print:
 /// "" when the calibration has none.
 std::string describeTemperatureTerm(const CalibrationFile& calibration, const ApplySummary& s,

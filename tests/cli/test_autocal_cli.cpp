@@ -343,6 +343,59 @@ TEST_F(AutocalCli, ApplyAndConvertUseTheTemperatureTermAndRefuseAFailedFile) {
       << r.err;
 }
 
+// Issue 15: --cal auto takes the _icocal key that `icocal send` puts in an AX3's metadata and the
+// device writes into its next recording's header. simulate --key-from writes such a header.
+TEST_F(AutocalCli, CalAutoUsesTheKeyInTheRecordingsHeaderAndSendRefusesATemperatureTerm) {
+  simulate("d.cwa", "--days 1 --rate 12.5 --seed 7");
+  auto r = icocal("autocal --input " + path("d.cwa") + " --temperature off --out " +
+                  path("so.icocal.json"));
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  simulate("k.cwa", "--days 1 --rate 12.5 --seed 7 --key-from " + path("so.icocal.json"));
+  r = icocal("apply --cal auto --input " + path("k.cwa") + " --output " + path("auto.csv"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("calibrated with the _icocal key in its header"), std::string::npos)
+      << r.err;
+  ASSERT_EQ(icocal("apply -q --cal " + path("so.icocal.json") + " --input " + path("k.cwa") +
+                   " --output " + path("file.csv"))
+                .status,
+            0);
+  ASSERT_EQ(
+      icocal("convert -q --cal auto --input " + path("k.cwa") + " --output " + path("conv.csv"))
+          .status,
+      0);
+  // The key keeps 7 significant digits: the same values to 1 µg, and not the raw ones.
+  std::size_t n_auto = 0, n_file = 0, n_conv = 0;
+  const auto from_key = csvRows(slurp(path("auto.csv")), 1009, &n_auto);
+  const auto from_file = csvRows(slurp(path("file.csv")), 1009, &n_file);
+  const auto converted = csvRows(slurp(path("conv.csv")), 1009, &n_conv);
+  ASSERT_EQ(n_auto, 1080000u);
+  ASSERT_EQ(n_file, n_auto);
+  ASSERT_EQ(n_conv, n_auto);
+  for (std::size_t i = 0; i < from_key.size(); ++i)
+    for (int k = 1; k <= 3; ++k) {
+      EXPECT_NEAR(from_key[i][k], from_file[i][k], 1e-6) << i;
+      EXPECT_NEAR(converted[i][k], from_file[i][k], 1e-6) << i;
+    }
+  // A recording without a key is refused with what to do, and nothing is written.
+  r = icocal("apply --cal auto --input " + path("d.cwa") + " --output " + path("none.csv"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("no _icocal key"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("give --cal FILE"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("none.csv")));
+  // A calibration with a temperature term cannot travel in the key (S and O only): send and
+  // simulate --key-from refuse it before touching a device or a file.
+  ASSERT_EQ(icocal("autocal --input " + path("d.cwa") + " --out " + path("k.icocal.json")).status,
+            0);
+  r = icocal("send --cal " + path("k.icocal.json") + " --source axivity:" + path("no-such-port"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("has a temperature term"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cannot carry"), std::string::npos) << r.err;
+  r = icocal("simulate --out " + path("x.cwa") + " --days 1 --rate 12.5 --key-from " +
+             path("k.icocal.json"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_FALSE(std::filesystem::exists(path("x.cwa")));
+}
+
 TEST_F(AutocalCli, FitLearnsTemperatureFromGgirsWindows) {
   const std::string table = std::string(ICOCAL_TEST_DATA_DIR) + "/ggir_spheredata.csv";
   auto r = icocal("fit --input " + table +
