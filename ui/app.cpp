@@ -467,6 +467,10 @@ std::optional<int> App::screenshotFrame() {
     if (problems.empty())
       std::fprintf(out, "layout ok: %zu glyphs in %zu panels, scale %.2f\n", layout_.glyphs.size(),
                    layout_.panels.size(), state_.scale);
+    // What each panel shows, for tests that read the screen ("text Results: ...").
+    for (std::size_t p = 0; p < layout_.panels.size(); ++p)
+      for (const std::string& line : panelText(layout_, static_cast<int>(p)))
+        std::fprintf(out, "text %s: %s\n", layout_.panels[p].name.c_str(), line.c_str());
     std::fclose(out);
   }
   // Where the sphere view's image is, so a test can find the markers with the camera math.

@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <cstring>
 
+#include <map>
+#include <utility>
+
 #include <imgui.h>
 
 namespace icocal::ui {
@@ -96,6 +99,11 @@ FrameLayout collectLayout(const std::vector<PanelBox>& panels) {
     lines_v1 = std::max({lines_v1, l.y, l.w});
   }
   const ImTextureID font = io.Fonts->TexID;
+  // Each glyph of the atlas by its top-left UV, to read back which character a quad draws.
+  std::map<std::pair<float, float>, unsigned> glyph_at;
+  for (const ImFont* f : io.Fonts->Fonts)
+    for (const ImFontGlyph& g : f->Glyphs)
+      if (g.Visible) glyph_at.emplace(std::make_pair(g.U0, g.V0), g.Codepoint);
   for (int l = 0; l < data->CmdListsCount; ++l) {
     const ImDrawList* list = data->CmdLists[l];
     // A panel's own list, or one of its child windows ("Capture/poses_…": a scrolling
@@ -154,11 +162,50 @@ FrameLayout collectLayout(const std::vector<PanelBox>& panels) {
         x0 = std::max(x0, cmd.ClipRect.x), y0 = std::max(y0, cmd.ClipRect.y);
         x1 = std::min(x1, cmd.ClipRect.z), y1 = std::min(y1, cmd.ClipRect.w);
         if (x1 <= x0 || y1 <= y0) continue;
-        f.glyphs.push_back({Rect{x0, y0, x1 - x0, y1 - y0}, panel, sequence++, cut});
+        const auto g = glyph_at.find({std::min(v0.uv.x, v2.uv.x), std::min(v0.uv.y, v2.uv.y)});
+        f.glyphs.push_back({Rect{x0, y0, x1 - x0, y1 - y0}, panel, sequence++, cut,
+                            g == glyph_at.end() ? 0u : g->second});
       }
     }
   }
   return f;
+}
+
+std::vector<std::string> panelText(const FrameLayout& frame, int panel) {
+  std::vector<const GlyphBox*> glyphs;
+  for (const GlyphBox& g : frame.glyphs)
+    if (g.panel == panel) glyphs.push_back(&g);
+  std::stable_sort(glyphs.begin(), glyphs.end(),
+                   [](const GlyphBox* a, const GlyphBox* b) { return a->sequence < b->sequence; });
+  std::vector<std::string> lines;
+  const GlyphBox* last = nullptr;
+  const auto utf8 = [](std::string& out, unsigned c) {
+    if (c == 0) c = '?';
+    if (c < 0x80) {
+      out += static_cast<char>(c);
+    } else if (c < 0x800) {
+      out += static_cast<char>(0xC0 | (c >> 6));
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    } else {
+      out += static_cast<char>(0xE0 | (c >> 12));
+      out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    }
+  };
+  for (const GlyphBox* g : glyphs) {
+    const float size = std::max(g->rect.h, last ? last->rect.h : 0.0f);
+    const bool new_line =
+        !last || g->rect.x < last->rect.x - 0.5f ||
+        std::abs((g->rect.y + g->rect.h) - (last->rect.y + last->rect.h)) > 0.5f * size + 2.0f;
+    if (new_line) {
+      lines.emplace_back();
+    } else if (g->rect.x - (last->rect.x + last->rect.w) > size / 3.0f) {
+      lines.back() += ' ';
+    }
+    utf8(lines.back(), g->codepoint);
+    last = g;
+  }
+  return lines;
 }
 
 }  // namespace icocal::ui

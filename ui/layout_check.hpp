@@ -25,6 +25,9 @@ struct GlyphBox {
   int panel = -1;    ///< index into the panels, −1 when drawn outside them (menus, popups)
   int sequence = 0;  ///< its order in that draw list: neighbours of one text touch
   bool cut = false;  ///< partly hidden by the clip rectangle (text cut at an edge)
+  /// The character the quad draws, found from its atlas UVs; 0 when no glyph of the atlas
+  /// has them (an icon, a glyph the clip rectangle trimmed on the CPU).
+  unsigned codepoint = 0;
 };
 
 struct FrameLayout {
@@ -35,6 +38,12 @@ struct FrameLayout {
 
 /// What is wrong with the frame, one line each; empty when everything fits.
 std::vector<std::string> checkLayout(const FrameLayout& frame);
+
+/// The text a panel shows, one line per row of glyphs in drawing order (a glyph left of or
+/// below the previous one starts a line; a gap wider than a third of the glyph height is a
+/// space), as UTF-8; '?' for a quad that is no glyph of the atlas. What a reader of the screen
+/// sees, for tests: a line drawn outside the visible panel is not in it.
+std::vector<std::string> panelText(const FrameLayout& frame, int panel);
 
 /// The frame ImGui has just rendered (call after ImGui::Render()), for the named panels.
 FrameLayout collectLayout(const std::vector<PanelBox>& panels);

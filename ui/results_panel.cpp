@@ -49,6 +49,14 @@ class ResultsPanel final : public Panel {
     const float value_x = 150.0f * state.scale;
     char text[160];
     heading("Quality");
+    if (f.held != kFitAll) {
+      // A sub-model: the poses lie too close to the axes to determine the cross-axis terms.
+      // First under Quality, where it is seen without scrolling.
+      ImGui::PushTextWrapPos(0);
+      ImGui::TextColored(kWarn, "Model %s: cross-axis terms not calibrated: add tilted poses",
+                         f.model.c_str());
+      ImGui::PopTextWrapPos();
+    }
     // Each figure leads with what it means for the calibration and what a good value is; the
     // precise definition follows. Figures meaningless at this pose count are not shown.
     std::snprintf(text, sizeof text, "%.1f %%", f.design.d_efficiency * 100.0);

@@ -14,6 +14,9 @@
 #include <gtest/gtest.h>
 #include <stb_image.h>
 
+#include <Eigen/LU>
+
+#include "core/capture/journal.hpp"
 #include "core/model/design.hpp"
 #include "tests/ui/x_server.hpp"
 #include "ui/camera.hpp"
@@ -213,6 +216,23 @@ TEST_F(GuiTest, ScreenshotHonoursTheSize) {
   EXPECT_NE(runApp("--screenshot " + png + " --size 12x").status, 0);
 }
 
+/// The report's "text PANEL: ..." lines of one panel: what the screen shows there.
+std::vector<std::string> reportText(const std::string& report, const std::string& panel) {
+  std::ifstream in(report);
+  std::vector<std::string> lines;
+  const std::string prefix = "text " + panel + ": ";
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(prefix, 0) == 0) lines.push_back(line.substr(prefix.size()));
+  return lines;
+}
+
+/// Whether the lines show the text, also where it is wrapped over lines.
+bool anyContains(const std::vector<std::string>& lines, const std::string& text) {
+  std::string all;
+  for (const std::string& l : lines) all += l + " ";
+  return all.find(text) != std::string::npos;
+}
+
 // Issue 14 item 7: at 1024×700 texts overlapped and were cut, at 1920×1080 nothing scaled
 // up. At each size the finished demo session is checked glyph by glyph (ui/layout_check.hpp):
 // no panel hides content, no text leaves its panel or is cut, no two texts overlap.
@@ -230,7 +250,48 @@ TEST_F(GuiTest, NoTextIsCutOrOverlapsAtThreeWindowSizes) {
     EXPECT_EQ(text.str().rfind("layout ok", 0), 0u) << size << ":\n" << text.str();
     if (std::string(size) == "1920x1080")  // text grows with the window
       EXPECT_NE(text.str().find("scale 1.35"), std::string::npos) << text.str();
+    // The full model of the demo's icosahedron: nothing held, so no "not calibrated" line.
+    const std::vector<std::string> results = reportText(report, "Results");
+    EXPECT_TRUE(anyContains(results, "Coverage")) << ::testing::PrintToString(results);
+    EXPECT_FALSE(anyContains(results, "not calibrated")) << ::testing::PrintToString(results);
   }
+}
+
+// Issue 10: a 6-position calibration (each axis up and down twice, tilted under 5°) is fitted
+// with the cross-axis terms held, and the Results panel says so on the screen.
+TEST_F(GuiTest, ASixPositionSessionShowsTheCrossAxisTermsAreNotCalibrated) {
+  const std::string journal = (dir_ / "six.jsonl").string();
+  {
+    SensorIdentity device;
+    device.name = "six-position test";
+    auto j = Journal::create(journal, device, SessionOptions{});
+    ASSERT_TRUE(j.ok()) << j.error().message;
+    const Mat3 s = Vec3(1.02, 0.98, 1.01).asDiagonal();
+    const Vec3 o(0.02, -0.01, 0.03);
+    for (int round = 0; round < 2; ++round)
+      for (int axis = 0; axis < 3; ++axis)
+        for (double sign : {1.0, -1.0}) {
+          Vec3 a = Vec3::Zero();
+          a(axis) = sign;
+          a((axis + 1) % 3) = 0.03 * (round + 1);
+          JournalEntry e;
+          e.observation.mean = s.inverse() * a.normalized() - o;
+          e.observation.covariance = Mat3::Identity() * 1.6e-7;
+          e.observation.samples = 200;
+          e.observation.t_start = 10.0 * (6 * round + 2 * axis + (sign > 0 ? 0 : 1));
+          e.observation.t_end = e.observation.t_start + 2.0;
+          ASSERT_TRUE((*j)->write(e).ok());
+        }
+  }
+  const std::string png = (dir_ / "six.png").string(), report = (dir_ / "six.txt").string();
+  const RunResult r = runApp("--screenshot " + png + " --journal " + journal +
+                             " --source none --ephemeral --frames 5 --layout-report " + report);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::vector<std::string> results = reportText(report, "Results");
+  ASSERT_TRUE(anyContains(results, "Coverage")) << ::testing::PrintToString(results);
+  EXPECT_TRUE(anyContains(results, "cross-axis terms not calibrated: add tilted poses"))
+      << ::testing::PrintToString(results);
+  EXPECT_TRUE(anyContains(results, "offset-scale-6")) << ::testing::PrintToString(results);
 }
 
 TEST(LayoutCheck, FindsOverlapsCutsAndHiddenContent) {

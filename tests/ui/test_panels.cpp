@@ -3,13 +3,16 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <Eigen/LU>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
+#include "core/model/fit.hpp"
 #include "ui/capture_controller.hpp"
 #include "ui/input.hpp"
+#include "ui/layout_check.hpp"
 #include "ui/overlay.hpp"
 #include "ui/panels.hpp"
 #include "ui/renderer.hpp"
@@ -182,6 +185,72 @@ TEST_F(PanelsTest, AFullTourDrawsWithoutErrorsAndKeepsTheCameraUntouched) {
   EXPECT_EQ(s.snapshot.poses.size(), 12u);
   EXPECT_EQ(renderer_.sphere_calls.back().scene.heat.mode, HeatMap::Mode::kPredictionVariance);
   EXPECT_GT(ImGui::GetDrawData()->TotalVtxCount, 1000);
+}
+
+/// A 6-position calibration repeated: each axis up and down twice, tilted under 5°.
+std::vector<Observation> sixPositionObservations() {
+  const Calibration truth{Mat3(Vec3(1.02, 0.98, 1.01).asDiagonal()), Vec3(0.02, -0.01, 0.03)};
+  std::vector<Observation> obs;
+  for (int round = 0; round < 2; ++round)
+    for (int axis = 0; axis < 3; ++axis)
+      for (double sign : {1.0, -1.0}) {
+        Vec3 a = Vec3::Zero();
+        a(axis) = sign;
+        a((axis + 1) % 3) = 0.03 * (round + 1);  // 1.7° and 3.4° off the axis
+        a.normalize();
+        Observation o;
+        o.mean = truth.S.inverse() * a - truth.O;
+        o.covariance = Mat3::Identity() * 1.6e-7;
+        o.samples = 200;
+        obs.push_back(o);
+      }
+  return obs;
+}
+
+/// The lines the Results panel shows for a snapshot, read back from the glyphs drawn.
+std::vector<std::string> resultsText(AppState& s, const std::vector<std::unique_ptr<Panel>>& ps) {
+  ImGui::NewFrame();
+  s.layout = computeLayout(1280, 800, ImGui::GetFrameHeight(), 1.0f, s.settings);
+  for (const auto& p : ps)
+    if (std::string(p->title()) == "Results") p->draw(s);
+  ImGui::Render();
+  return panelText(collectLayout({PanelBox{"Results", s.layout.results_panel}}), 0);
+}
+
+/// Whether the lines show the text, also where it is wrapped over lines.
+bool shows(const std::vector<std::string>& lines, const std::string& text) {
+  std::string all;
+  for (const std::string& l : lines) all += l + " ";
+  return all.find(text) != std::string::npos;
+}
+
+TEST_F(PanelsTest, ResultsSayWhenTheCrossAxisTermsAreNotCalibrated) {
+  const std::vector<Observation> six = sixPositionObservations();
+  auto fit = fitCalibration(six);
+  ASSERT_TRUE(fit.ok()) << fit.error().message;
+  ASSERT_EQ(fit->model, "offset-scale-6");
+  AppState s;
+  s.snapshot.fit = *fit;
+  std::vector<std::string> lines = resultsText(s, panels_);
+  ASSERT_TRUE(shows(lines, "Coverage")) << ::testing::PrintToString(lines);
+  EXPECT_TRUE(shows(lines, "cross-axis terms not calibrated: add tilted poses"))
+      << ::testing::PrintToString(lines);
+  EXPECT_TRUE(shows(lines, "offset-scale-6")) << ::testing::PrintToString(lines);
+  // The full model from the icosahedron says nothing of the kind.
+  std::vector<Observation> ico;
+  for (const Vec3& t : icosahedronTargets()) {
+    Observation o;
+    o.mean = t;
+    o.covariance = Mat3::Identity() * 1.6e-7;
+    o.samples = 200;
+    ico.push_back(o);
+  }
+  auto full = fitCalibration(ico);
+  ASSERT_TRUE(full.ok()) << full.error().message;
+  s.snapshot.fit = *full;
+  lines = resultsText(s, panels_);
+  ASSERT_TRUE(shows(lines, "Coverage")) << ::testing::PrintToString(lines);
+  EXPECT_FALSE(shows(lines, "not calibrated")) << ::testing::PrintToString(lines);
 }
 
 }  // namespace
