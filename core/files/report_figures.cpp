@@ -5,16 +5,24 @@
 #include <cstdarg>
 #include <cstdio>
 
+#include <locale.h>  // newlocale, uselocale (POSIX)
+
 #include "core/model/design.hpp"
 
 namespace icocal::report {
 
 std::string format(const char* fmt, ...) {
+  // In the C locale whatever setlocale() the program made: the SVG's coordinates must be
+  // written with '.', and the page reads the same everywhere. uselocale() changes this
+  // thread's locale only, for this call.
+  static const locale_t c_locale = ::newlocale(LC_ALL_MASK, "C", locale_t(0));
+  const locale_t previous = ::uselocale(c_locale);
   char buf[512];
   va_list ap;
   va_start(ap, fmt);
   std::vsnprintf(buf, sizeof buf, fmt, ap);
   va_end(ap);
+  ::uselocale(previous);
   return buf;
 }
 

@@ -15,6 +15,7 @@
 #include "core/files/calibration_file.hpp"
 #include "core/files/export.hpp"
 #include "core/files/recording.hpp"
+#include "core/files/report.hpp"
 #include "device/recorder.hpp"
 
 #ifndef ICOCAL_CORE_TEST_DATA
@@ -126,6 +127,31 @@ TEST(Locale, CalibratedRecordingIsTheSameUnderGermanLocale) {
   inLocale(kGerman, [&] { de_text = apply(tempPath("out_de.csv")); });
   EXPECT_FALSE(c_text.empty());
   EXPECT_EQ(de_text, c_text);
+}
+
+// The HTML report is for people, but its inline SVG is not: a coordinate written "12,5" is
+// two numbers to a browser, and the figures fall apart. Its figures are the same in both
+// locales. (The verdict's reasons, text from core/capture/session.cpp, still follow the
+// locale: "99,9 %" under de_DE.)
+TEST(Locale, TheReportsFiguresAreTheSameUnderGermanLocale) {
+  const CalibrationFile cal = golden();
+  auto figures = [&] {
+    const std::string html = calibrationReportHtml(cal, "golden.icocal.json");
+    std::string svg;
+    for (std::size_t at = html.find("<svg"); at != std::string::npos;
+         at = html.find("<svg", at + 1)) {
+      const std::size_t end = html.find("</svg>", at);
+      if (end == std::string::npos) break;
+      svg += html.substr(at, end + 6 - at) + "\n";
+    }
+    return svg;
+  };
+  const std::string c_svg = figures();
+  std::string de_svg;
+  inLocale(kGerman, [&] { de_svg = figures(); });
+  ASSERT_NE(c_svg.find("<svg"), std::string::npos);
+  EXPECT_NE(c_svg.find("."), std::string::npos);  // it has decimals to lose
+  EXPECT_EQ(de_svg, c_svg);
 }
 
 }  // namespace
