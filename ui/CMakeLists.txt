@@ -2,6 +2,8 @@
 # Shaders are GLSL files in shaders/, embedded at build time with the body mesh from assets/.
 find_package(OpenGL REQUIRED)
 pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
+# GIO's D-Bus client: the desktop portal's file chooser (portal_dialog.cpp).
+pkg_check_modules(GIO REQUIRED IMPORTED_TARGET GLOBAL gio-2.0)
 find_package(glm REQUIRED)
 
 # Debian's libimgui-dev: the library with its GLFW and OpenGL3 backends, and stb.
@@ -57,6 +59,7 @@ add_library(icocal_ui STATIC
   demo_mode.cpp
   held_sensor.cpp
   file_dialog.cpp
+  portal_dialog.cpp
   plain_errors.cpp
   layout_check.cpp
   capture_controller.cpp
@@ -76,7 +79,7 @@ add_library(icocal_ui STATIC
 target_include_directories(icocal_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icocal_ui
   PUBLIC icocal_core glm::glm icocal_imgui
-  PRIVATE icocal_warnings PkgConfig::GLFW3 OpenGL::GL Threads::Threads)
+  PRIVATE icocal_warnings PkgConfig::GLFW3 PkgConfig::GIO OpenGL::GL Threads::Threads)
 if(TARGET icocal_device)
   target_link_libraries(icocal_ui PUBLIC icocal_device)
   target_compile_definitions(icocal_ui PUBLIC ICOCAL_UI_WITH_DEVICES=1)

@@ -1,5 +1,7 @@
 #include "ui/file_dialog.hpp"
 
+#include "ui/portal_dialog.hpp"
+
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -70,19 +72,30 @@ Result<std::pair<std::string, int>> capture(const std::vector<std::string>& argv
 
 }  // namespace
 
-std::string desktopFileDialog() {
-  if (const char* forced = std::getenv("ICOCAL_FILE_DIALOG")) {
-    const std::string f = forced;
-    if (f == "none" || f.empty()) return "";
-    return onPath(f) ? f : "";
-  }
-  if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY")) return "";
+namespace {
+
+/// zenity or kdialog, whichever suits the desktop, or "".
+std::string dialogProgram() {
   const char* desktop = std::getenv("XDG_CURRENT_DESKTOP");
   const bool kde = desktop && std::string(desktop).find("KDE") != std::string::npos;
   if (kde && onPath("kdialog")) return "kdialog";
   if (onPath("zenity")) return "zenity";
   if (onPath("kdialog")) return "kdialog";
   return "";
+}
+
+}  // namespace
+
+std::string desktopFileDialog() {
+  if (const char* forced = std::getenv("ICOCAL_FILE_DIALOG")) {
+    const std::string f = forced;
+    if (f == "none" || f.empty()) return "";
+    if (f == "portal") return portalAvailable() ? f : "";
+    return onPath(f) ? f : "";
+  }
+  if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY")) return "";
+  if (portalAvailable()) return "portal";
+  return dialogProgram();
 }
 
 std::vector<std::string> dialogCommand(const std::string& program, const DialogRequest& r) {
@@ -108,20 +121,40 @@ std::vector<std::string> dialogCommand(const std::string& program, const DialogR
   return argv;
 }
 
+namespace {
+
+/// Runs zenity or kdialog and reads its answer.
+Result<std::string> runDialogProgram(const std::vector<std::string>& argv) {
+  auto ran = capture(argv);
+  if (!ran) return ran.error();
+  auto [out, status] = *ran;
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  if (status == 1 || out.empty()) return std::string();  // cancelled
+  if (status != 0) return Error{argv[0] + " failed (exit status " + std::to_string(status) + ")"};
+  return out;
+}
+
+}  // namespace
+
 bool FileDialog::start(const DialogRequest& request) {
   if (running()) return true;
   const std::string program = desktopFileDialog();
   if (program.empty()) return false;
+  if (program == "portal") {
+    // A portal on the bus may still have no file chooser behind it (no backend installed):
+    // then zenity or kdialog, when there is one, rather than an error.
+    const std::string fallback = std::getenv("ICOCAL_FILE_DIALOG") ? "" : dialogProgram();
+    answer_ = std::async(std::launch::async, [request, fallback]() -> Result<std::string> {
+      auto chosen = runPortalDialog(request);
+      if (chosen || fallback.empty() ||
+          chosen.error().message.find("did not open") == std::string::npos)
+        return chosen;
+      return runDialogProgram(dialogCommand(fallback, request));
+    });
+    return true;
+  }
   const std::vector<std::string> argv = dialogCommand(program, request);
-  answer_ = std::async(std::launch::async, [argv]() -> Result<std::string> {
-    auto ran = capture(argv);
-    if (!ran) return ran.error();
-    auto [out, status] = *ran;
-    while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-    if (status == 1 || out.empty()) return std::string();  // cancelled
-    if (status != 0) return Error{argv[0] + " failed (exit status " + std::to_string(status) + ")"};
-    return out;
-  });
+  answer_ = std::async(std::launch::async, [argv] { return runDialogProgram(argv); });
   return true;
 }
 

@@ -1,7 +1,8 @@
-// The desktop's own file dialog, run beside the UI thread: `zenity` (GNOME and most desktops)
-// or `kdialog` (KDE) when one is installed, else nothing, and the app falls back to a typed
-// path. ICOCAL_FILE_DIALOG=zenity|kdialog|none chooses (tests use none). Also the folder the
-// app saves into by default and "Open folder".
+// The desktop's own file dialog, run beside the UI thread: the XDG desktop portal's file
+// chooser when a portal is on the session bus (ui/portal_dialog.hpp), else `zenity` (GNOME and
+// most desktops) or `kdialog` (KDE) when one is installed, else nothing, and the app falls back
+// to a typed path. ICOCAL_FILE_DIALOG=portal|zenity|kdialog|none chooses (tests use none). Also the
+// folder the app saves into by default and "Open folder".
 #pragma once
 
 #include <future>
@@ -23,7 +24,7 @@ struct DialogRequest {
   std::string filter_glob;   ///< "*.icocal.json"
 };
 
-/// The dialog program that will be used: "zenity", "kdialog", or "" (typed path only).
+/// The dialog that will be used: "portal", "zenity", "kdialog", or "" (typed path only).
 std::string desktopFileDialog();
 
 /// The command line (argv) that shows `request` with `program` (for the tests).

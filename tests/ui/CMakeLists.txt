@@ -5,7 +5,8 @@ if(NOT TARGET icocal_ui OR NOT TARGET icocal-app)
   return()
 endif()
 find_program(ICOCAL_XVFB Xvfb REQUIRED)
-find_program(ICOCAL_XDOTOOL xdotool REQUIRED)  # the end-to-end test's X input events
+find_program(ICOCAL_XDOTOOL xdotool REQUIRED)
+find_program(ICOCAL_DBUS_DAEMON dbus-daemon REQUIRED)  # the portal test's own session bus  # the end-to-end test's X input events
 add_executable(icocal_ui_tests
   test_shortcuts.cpp
   test_geometry.cpp
@@ -17,9 +18,10 @@ add_executable(icocal_ui_tests
   test_gui_e2e.cpp
   test_held_sensor.cpp
   test_sessions.cpp
+  test_portal_dialog.cpp
   x_server.cpp
 )
-target_link_libraries(icocal_ui_tests PRIVATE icocal_ui GTest::gtest_main icocal_warnings)
+target_link_libraries(icocal_ui_tests PRIVATE icocal_ui GTest::gtest_main icocal_warnings PkgConfig::GIO)
 target_compile_definitions(icocal_ui_tests PRIVATE
   ICOCAL_APP_PATH="$<TARGET_FILE:icocal-app>"
   ICOCAL_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")

@@ -248,8 +248,9 @@ TEST_F(GuiTest, NoTextIsCutOrOverlapsAtThreeWindowSizes) {
     std::stringstream text;
     text << in.rdbuf();
     EXPECT_EQ(text.str().rfind("layout ok", 0), 0u) << size << ":\n" << text.str();
-    if (std::string(size) == "1920x1080")  // text grows with the window
+    if (std::string(size) == "1920x1080") {  // text grows with the window
       EXPECT_NE(text.str().find("scale 1.35"), std::string::npos) << text.str();
+    }
     // The full model of the demo's icosahedron: nothing held, so no "not calibrated" line.
     const std::vector<std::string> results = reportText(report, "Results");
     EXPECT_TRUE(anyContains(results, "Coverage")) << ::testing::PrintToString(results);
