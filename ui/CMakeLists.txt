@@ -59,6 +59,7 @@ add_library(icocal_ui STATIC
   demo_mode.cpp
   held_sensor.cpp
   file_dialog.cpp
+  recording_start.cpp
   portal_dialog.cpp
   plain_errors.cpp
   layout_check.cpp

@@ -86,6 +86,15 @@ inline std::string staleReason(const DeviceStatusView& d) {
   return "";
 }
 
+/// "Start from a recording": the read in progress, or the recording the session starts from.
+struct RecordingView {
+  bool running = false;
+  double progress = 0.0;              ///< 0–1 while running
+  std::string reading;                ///< the file being read
+  std::string summary;                ///< what the session got from it ("" when none)
+  std::vector<std::string> warnings;  ///< its own verdict's reasons, when it failed
+};
+
 /// Formats of the Export panel.
 enum class ExportFormat { kCalibrationFile = 0, kCHeader = 1, kObservationsCsv = 2, kReport = 3 };
 
@@ -132,6 +141,7 @@ struct AppState {
   std::vector<SourceChoice> sources;
   bool demo_tour = false;
   std::optional<LoadedCalibration> loaded;
+  RecordingView recording;
   std::string export_message;  ///< result of the last save
   bool export_ok = false;
   std::string default_export_stem;  ///< device_serial_date

@@ -222,8 +222,35 @@ void CaptureController::pollDialog(AppState& state) {
   carryOut(Request{dialog_then_, path, dialog_index_}, state);
 }
 
+void CaptureController::pollRecording(AppState& state) {
+  RecordingView& view = state.recording;
+  if (recording_.running()) {
+    view.running = true;
+    view.progress = recording_.progress();
+    view.reading = std::filesystem::path(recording_.path()).filename().string();
+    state.animating = true;  // the progress bar moves
+    return;
+  }
+  auto answer = recording_.poll();
+  if (!answer) return;
+  view.running = false;
+  if (!*answer) {
+    state.say(answer->error().message, 12.0);
+    return;
+  }
+  view.summary = (*answer)->summary;
+  view.warnings = (*answer)->warnings;
+  session().startFromRecording(std::move((*answer)->base));
+  state.say(
+      "Started from " + view.reading + ": " +
+          (session().recording()->top_up_targets.empty() ? std::string("no desk pose is needed")
+                                                         : "take the highlighted desk targets"),
+      8.0);
+}
+
 void CaptureController::update(AppState& state) {
   pollDialog(state);
+  pollRecording(state);
   if (demo_ && !demo_->finished()) {
     // "finished", not "ended": the tour's last hold stays on screen, not greyed as stale.
     if (!demo_->next(buffer_)) state.device.status = "finished";
@@ -518,6 +545,31 @@ void CaptureController::carryOut(const Request& r, AppState& state) {
       break;
     case Action::kUnloadCalibration:
       state.loaded.reset();
+      break;
+    case Action::kBrowseRecording: {
+      DialogRequest d;
+      d.title = "Start from a recording";
+      d.initial_path = state.export_directory + "/";
+      d.filter_name = "Recordings and autocal results";
+      d.filter_glob = "*.cwa *.gt3x *.bin *.csv *.icocal.json";
+      browse(d, Action::kStartFromRecording, -1, state);
+      break;
+    }
+    case Action::kStartFromRecording:
+      if (auto st = recording_.start(r.text); !st) {
+        state.say(st.error().message, 8.0);
+      } else {
+        state.recording = RecordingView{};
+        state.recording.running = true;
+        state.recording.reading = std::filesystem::path(r.text).filename().string();
+      }
+      break;
+    case Action::kCancelRecording:
+      recording_.cancel();
+      break;
+    case Action::kForgetRecording:
+      session().forgetRecording();
+      state.recording = RecordingView{};
       break;
   }
 }

@@ -21,6 +21,7 @@
 #include "ui/export_actions.hpp"
 #include "ui/file_dialog.hpp"
 #include "ui/held_sensor.hpp"
+#include "ui/recording_start.hpp"
 #include "ui/session_keeper.hpp"
 #include "ui/source_link.hpp"
 
@@ -67,6 +68,7 @@ class CaptureController {
   void load(const std::string& path, AppState& state);
   void browse(const DialogRequest& request, Action then, int index, AppState& state);
   void pollDialog(AppState& state);
+  void pollRecording(AppState& state);
 
   AppOptions options_;
   SessionKeeper keeper_;
@@ -76,6 +78,7 @@ class CaptureController {
   Eigen::Quaterniond press_pose_ = Eigen::Quaterniond::Identity();  ///< hand at drag start
   bool dragging_ = false;
   FileDialog dialog_;
+  RecordingStart recording_;              ///< "Start from a recording", read beside the UI thread
   Action dialog_then_ = Action::kExport;  ///< what the dialog's answer is for…
   int dialog_index_ = -1;                 ///< …and its argument
   bool touring_ = false;  ///< the simulator plays its demo tour instead of being held

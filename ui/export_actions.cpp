@@ -1,6 +1,7 @@
 #include "ui/export_actions.hpp"
 
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -40,8 +41,27 @@ Status writeExport(Session& session, const std::string& path, ExportFormat forma
     return Error{"nothing to save yet: " + (s.no_fit_reason.empty()
                                                 ? std::string("capture at least 9 poses")
                                                 : s.no_fit_reason)};
-  auto file = makeCalibrationFile(session.device(), *s.fit, session.observations());
+  // Started from a recording: its bouts were fitted at the reference temperature; the file
+  // keeps them as read, with the recording's temperature term, which gives the same residuals.
+  const auto& recording = session.recording();
+  std::vector<Observation> observations = session.fittedObservations();
+  if (recording && recording->has_temperature) {
+    for (std::size_t i = 0; i < recording->bouts.size(); ++i) {
+      Observation& o = observations[i];
+      if (std::isfinite(o.temperature))
+        o.mean -= recording->k_g_per_c * (o.temperature - recording->reference_c);
+    }
+  }
+  auto file = makeCalibrationFile(session.device(), *s.fit, observations);
   if (!file) return Error{"cannot save: " + file.error().message};
+  if (recording) {
+    file->sources.push_back(
+        {"free-living", recording->label, recording->bouts.size(), recording->hours});
+    file->sources.push_back({"desk", session.device().serial, session.observations().size(), 0.0});
+    if (recording->has_temperature)
+      file->temperature = TemperatureTerm{recording->k_g_per_c, recording->reference_c,
+                                          recording->k_stderr_g_per_c};
+  }
   if (format == ExportFormat::kCalibrationFile) return writeCalibrationFile(path, *file);
   const std::string name = std::filesystem::path(path).filename().string();
   const std::string text = format == ExportFormat::kCHeader ? calibrationCHeader(*file)

@@ -69,6 +69,14 @@ class MenuBar final : public Panel {
       }
       ImGui::EndMenu();
     }
+    if (ImGui::MenuItem("Start from a recording\xe2\x80\xa6", nullptr, false,
+                        !state.recording.running))
+      state.request(Action::kBrowseRecording);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "Calibrate from what the sensor already recorded (.cwa, .gt3x, .bin, CSV, or an "
+          "autocal result): its still moments count, and only the desk poses they miss are "
+          "asked for.");
     ImGui::Separator();
     if (ImGui::MenuItem("Save calibration", "Ctrl+S")) state.request(Action::kSaveCalibration);
     ImGui::Separator();

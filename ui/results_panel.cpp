@@ -19,6 +19,36 @@ namespace {
 
 class ResultsPanel final : public Panel {
  public:
+  /// The recording the session starts from, or the one being read.
+  static void recording(AppState& state) {
+    const RecordingView& r = state.recording;
+    if (!r.running && r.summary.empty()) return;
+    heading("From a recording");
+    ImGui::PushTextWrapPos(0);
+    if (r.running) {
+      ImGui::TextColored(kDim, "Reading %s: finding the moments it lay still\xe2\x80\xa6",
+                         r.reading.c_str());
+      ImGui::PopTextWrapPos();
+      char label[32];
+      std::snprintf(label, sizeof label, "%.0f %%", r.progress * 100.0);
+      ImGui::ProgressBar(static_cast<float>(r.progress), ImVec2(-90.0f * state.scale, 0), label);
+      ImGui::SameLine();
+      if (ImGui::Button("Cancel##recording")) state.request(Action::kCancelRecording);
+      probeItem(state.probes, "recording-progress");
+      return;
+    }
+    ImGui::TextUnformatted(r.summary.c_str());
+    for (const std::string& w : r.warnings) ImGui::TextColored(kWarn, "%s", w.c_str());
+    ImGui::PopTextWrapPos();
+    helpMarker(
+        "The recording's still moments (small rings on the sphere) are fitted together with the "
+        "desk poses; the targets they already cover are not asked for. Its temperature term, "
+        "when it has one, is kept in the saved calibration.");
+    ImGui::SameLine();
+    if (ImGui::SmallButton("Forget##recording")) state.request(Action::kForgetRecording);
+    probeItem(state.probes, "recording-summary");
+  }
+
   const char* title() const override { return "Results"; }
 
   void draw(AppState& state) override {
@@ -29,6 +59,7 @@ class ResultsPanel final : public Panel {
  private:
   void contents(AppState& state) {
     const SessionSnapshot& s = state.snapshot;
+    recording(state);
     verdict(state);
     if (!s.fit) {
       heading("Coverage");

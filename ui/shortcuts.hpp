@@ -18,26 +18,30 @@ enum class Action {
   kToggleHelp,         ///< F1 or ?
   kQuit,               ///< Ctrl+Q
   // Requests from buttons (no key of their own).
-  kConnect,            ///< open the source Request::text
-  kDisconnect,         ///< close the source
-  kRestartTour,        ///< simulator: play the 12-target demo tour
-  kHoldSensor,         ///< simulator: stop the tour, the user holds the sensor
-  kStartRecording,     ///< record the stream to Request::text
-  kStopRecording,      ///< stop recording
-  kRetake,             ///< remove the pose of target Request::index to take it again
-  kClear,              ///< remove all poses
-  kSetAutoCapture,     ///< Request::index 1 = on, 0 = off
-  kExport,             ///< write Request::text in ExportFormat Request::index
-  kLoadCalibration,    ///< read the calibration file Request::text
-  kUnloadCalibration,  ///< forget the loaded calibration
-  kFinishGuide,        ///< the first-run guide was read
-  kNewSession,         ///< set the session aside, start an empty one (index 1: confirmed)
-  kOpenSession,        ///< continue the session journal Request::text (index 1: confirmed)
-  kListSessions,       ///< refresh AppState::recent_sessions
-  kBrowseExport,       ///< the desktop's Save dialog for Request::text, format Request::index
-  kBrowseLoad,         ///< the desktop's Open dialog for a calibration file to verify
-  kBrowseSession,      ///< the desktop's Open dialog for a session journal
-  kOpenFolder,         ///< show Request::text in the file manager
+  kConnect,             ///< open the source Request::text
+  kDisconnect,          ///< close the source
+  kRestartTour,         ///< simulator: play the 12-target demo tour
+  kHoldSensor,          ///< simulator: stop the tour, the user holds the sensor
+  kStartRecording,      ///< record the stream to Request::text
+  kStopRecording,       ///< stop recording
+  kRetake,              ///< remove the pose of target Request::index to take it again
+  kClear,               ///< remove all poses
+  kSetAutoCapture,      ///< Request::index 1 = on, 0 = off
+  kExport,              ///< write Request::text in ExportFormat Request::index
+  kLoadCalibration,     ///< read the calibration file Request::text
+  kUnloadCalibration,   ///< forget the loaded calibration
+  kFinishGuide,         ///< the first-run guide was read
+  kNewSession,          ///< set the session aside, start an empty one (index 1: confirmed)
+  kOpenSession,         ///< continue the session journal Request::text (index 1: confirmed)
+  kListSessions,        ///< refresh AppState::recent_sessions
+  kBrowseExport,        ///< the desktop's Save dialog for Request::text, format Request::index
+  kBrowseLoad,          ///< the desktop's Open dialog for a calibration file to verify
+  kBrowseSession,       ///< the desktop's Open dialog for a session journal
+  kOpenFolder,          ///< show Request::text in the file manager
+  kBrowseRecording,     ///< the desktop's Open dialog for a recording to start from
+  kStartFromRecording,  ///< autocalibrate the recording Request::text and start from it
+  kCancelRecording,     ///< stop reading the recording
+  kForgetRecording,     ///< the desk poses alone again
 };
 
 /// A key as the GLFW backend reports it (GLFW key codes), with modifiers.

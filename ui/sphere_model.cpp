@@ -11,7 +11,9 @@ SphereModel sphereModelFrom(const SessionSnapshot& snapshot, std::span<const Vec
     const int t = p.observation.target;
     if (p.outlier && t >= 0 && t < kTargetCount) m.targets[t] = TargetState::kOutlier;
   }
+  m.recording = snapshot.recording_directions;
   m.design = m.observations;
+  m.design.insert(m.design.end(), m.recording.begin(), m.recording.end());
   m.next_target = snapshot.next_target;
   if (m.next_target && m.targets[*m.next_target] == TargetState::kPending)
     m.targets[*m.next_target] = TargetState::kNext;

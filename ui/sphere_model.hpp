@@ -17,7 +17,8 @@ namespace icocal::ui {
 struct SphereModel {
   std::array<TargetState, kTargetCount> targets{};  ///< pending by default
   std::vector<Vec3> observations;  ///< captured poses, unit directions (calibrated once fitted)
-  std::vector<Vec3> design;        ///< directions the heat map uses (the same)
+  std::vector<Vec3> recording;     ///< a recording's still bouts the session started from
+  std::vector<Vec3> design;        ///< directions the heat map uses (poses and bouts)
   std::optional<Vec3> live;        ///< live gravity direction (unit), when streaming
   std::vector<Vec3> trail;         ///< recent live directions, oldest first
   std::optional<int> next_target;  ///< the target to go to next

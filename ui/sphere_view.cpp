@@ -176,10 +176,16 @@ class SphereView final : public Panel {
     }
   }
 
-  /// The observations as measured.
+  /// The observations as measured, a recording's still bouts smaller and hollow under them.
   template <typename Project>
   static void drawObservations(ImDrawList* dl, const SphereModel& m, const Project& project,
                                float scale) {
+    for (const Vec3& d : m.recording) {
+      const ScreenPoint s = project(d);
+      const float alpha = s.in_front ? 0.9f : 0.3f;
+      dl->AddCircle(ImVec2(s.x, s.y), 2.2f * scale, colour({0.95f, 0.75f, 0.30f}, alpha), 8,
+                    1.2f * scale);
+    }
     for (const Vec3& d : m.observations) {
       const ScreenPoint s = project(d);
       const float alpha = s.in_front ? 1.0f : 0.35f;

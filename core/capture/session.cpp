@@ -271,6 +271,24 @@ void Session::setMode(CaptureMode mode) {
   snapshot_.mode = mode;
 }
 
+void Session::startFromRecording(RecordingBase base) {
+  recording_ = std::move(base);
+  recompute();
+}
+
+void Session::forgetRecording() {
+  if (!recording_) return;
+  recording_.reset();
+  recompute();
+}
+
+std::vector<Observation> Session::fittedObservations() const {
+  std::vector<Observation> all;
+  if (recording_) all = recording_->bouts;
+  all.insert(all.end(), observations_.begin(), observations_.end());
+  return all;
+}
+
 void Session::recompute() {
   SessionSnapshot& s = snapshot_;
   ++s.revision;
@@ -285,8 +303,23 @@ void Session::recompute() {
   s.outlier_test = OutlierReport{};
   s.temperature_span_c = temperatureSpan(observations_);
 
+  s.recording_label.clear();
+  s.recording_bouts = 0;
+  s.recording_d_efficiency = NAN;
+  s.recording_directions.clear();
+  s.target_from_recording.fill(false);
   std::vector<Vec3> means;
   means.reserve(observations_.size());
+  if (recording_) {
+    s.recording_label = recording_->label;
+    s.recording_bouts = recording_->bouts.size();
+    s.recording_d_efficiency = recording_->d_efficiency;
+    for (const Observation& o : recording_->bouts) means.push_back(o.mean);
+    s.target_from_recording.fill(true);
+    for (int k : recording_->top_up_targets)
+      if (k >= 0 && k < kTargetCount) s.target_from_recording[static_cast<std::size_t>(k)] = false;
+    s.target_captured = s.target_from_recording;
+  }
   for (const Observation& o : observations_) {
     means.push_back(o.mean);
     if (o.target != kFreePose) s.target_captured[static_cast<std::size_t>(o.target)] = true;
@@ -320,7 +353,7 @@ void Session::fitPoses(std::span<const Vec3> means) {
     return;
   }
   if (s.rank == kParameterCount || n >= static_cast<std::size_t>(kParameterCount)) {
-    auto fit = fitCalibration(observations_, options_.fit);
+    auto fit = fitCalibration(recording_ ? fittedObservations() : observations_, options_.fit);
     if (fit) {
       s.fit = std::move(*fit);
       return;
@@ -382,8 +415,18 @@ void Session::reportPoses() {
     }
     s.poses.push_back(p);
   }
-  if (s.fit && !s.poses.empty())
-    s.residual_rms_mg = std::sqrt(sum_sq / static_cast<double>(s.poses.size()));
+  std::size_t fitted = s.poses.size();
+  if (recording_) {
+    for (const Observation& o : recording_->bouts) {
+      const Vec3 a = s.fit ? s.fit->calibration.apply(o.mean) : o.mean;
+      s.recording_directions.push_back(a.normalized());
+      if (!s.fit) continue;
+      const double r = geometricResidual(s.fit->calibration, o.mean) * 1000.0;
+      sum_sq += r * r;
+      ++fitted;
+    }
+  }
+  if (s.fit && fitted > 0) s.residual_rms_mg = std::sqrt(sum_sq / static_cast<double>(fitted));
 }
 
 // The verdict: missing targets first, then the fit's figures, outliers and temperature.
@@ -416,11 +459,12 @@ void Session::judge() {
     }
     return;
   }
-  PosesVerdict pv =
-      judgePoses(observations_, *s.fit, s.residual_rms_mg, options_.fit, options_.verdict);
+  const std::size_t bouts = recording_ ? recording_->bouts.size() : 0;
+  PosesVerdict pv = judgePoses(recording_ ? fittedObservations() : observations_, *s.fit,
+                               s.residual_rms_mg, options_.fit, options_.verdict, bouts);
   s.outlier_test = pv.outliers;
-  for (std::size_t i = 0; i < s.poses.size(); ++i) {
-    const PoseCheck& c = pv.outliers.poses[i];
+  for (std::size_t i = 0; i < s.poses.size() && bouts + i < pv.outliers.poses.size(); ++i) {
+    const PoseCheck& c = pv.outliers.poses[bouts + i];
     PoseReport& p = s.poses[i];
     p.loo_residual_mg = c.checkable ? c.deleted_residual_g * 1000.0 : NAN;
     p.t_statistic = c.checkable ? c.t : NAN;
@@ -458,10 +502,13 @@ void Session::judge() {
 
 namespace {
 
-std::string poseName(std::span<const Observation> poses, std::size_t i, bool capital) {
+std::string poseName(std::span<const Observation> poses, std::size_t i, bool capital,
+                     std::size_t bouts = 0) {
+  if (i < bouts)
+    return std::string(capital ? "Recording bout " : "recording bout ") + std::to_string(i + 1);
   const int t = poses[i].target;
   if (t != kFreePose) return std::string(capital ? "Target " : "target ") + std::to_string(t + 1);
-  return std::string(capital ? "Pose " : "pose ") + std::to_string(i + 1);
+  return std::string(capital ? "Pose " : "pose ") + std::to_string(i - bouts + 1);
 }
 
 }  // namespace
@@ -478,7 +525,7 @@ double temperatureSpan(std::span<const Observation> poses) {
 
 PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit,
                         double residual_rms_mg, const FitOptions& fit_options,
-                        const VerdictThresholds& th) {
+                        const VerdictThresholds& th, std::size_t bouts) {
   PosesVerdict out;
   out.judged = judgeFit(fit, residual_rms_mg, th);
   out.outliers = checkOutliers(poses, fit, fit_options, th.outliers);
@@ -496,12 +543,15 @@ PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit
       // The 12 icosahedron poses cannot tell a pose from its opposite: name both.
       const auto j = static_cast<std::size_t>(c.twin);
       named[j] = true;
-      line = poseName(poses, i, true) + " or its opposite, " + poseName(poses, j, false) +
-             ", is off by about " + off + ": retake " + poseName(poses, i, false) +
-             "; if they still disagree, retake " + poseName(poses, j, false) + ".";
+      line = poseName(poses, i, true, bouts) + " or its opposite, " +
+             poseName(poses, j, false, bouts) + ", is off by about " + off + ": retake " +
+             poseName(poses, i, false, bouts) + "; if they still disagree, retake " +
+             poseName(poses, j, false, bouts) + ".";
     } else {
-      line = poseName(poses, i, true) +
-             (poses[i].target != kFreePose ? " (pose " + std::to_string(i + 1) + ")" : "") +
+      line = poseName(poses, i, true, bouts) +
+             (i >= bouts && poses[i].target != kFreePose
+                  ? " (pose " + std::to_string(i - bouts + 1) + ")"
+                  : "") +
              " is an outlier: the other poses predict it " + off + " off (" +
              format("|t| = %.1f", std::abs(c.t)) + format(" > %.1f", test.critical_t) +
              "); retake it.";

@@ -120,9 +120,26 @@ struct PosesVerdict {
   double temperature_span_c = NAN;
   FitJudgement judged;  ///< before the outlier and temperature lines were added
 };
+/// With `recording_bouts` > 0 the first that many observations are a recording's still bouts
+/// ("recording bout 3"), and the poses after them are numbered from 1.
 PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit,
                         double residual_rms_mg, const FitOptions& fit_options,
-                        const VerdictThresholds& thresholds);
+                        const VerdictThresholds& thresholds, std::size_t recording_bouts = 0);
+
+/// Where a session starts when the sensor already has a free-living calibration (the app's
+/// "Start from a recording"): the recording's still bouts join every fit beside the desk poses,
+/// and only the desk targets the recording does not cover are asked for.
+struct RecordingBase {
+  std::string label;                     ///< the recording's file name, as the person chose it
+  double hours = 0.0;                    ///< of recording scanned
+  std::vector<Observation> bouts;        ///< still bouts, temperature-corrected to reference_c
+  std::vector<int> top_up_targets;       ///< desk targets still worth taking (0-based)
+  double d_efficiency = NAN;             ///< posterior D-efficiency of the bouts alone
+  bool has_temperature = false;          ///< the recording's fit has a temperature term…
+  Vec3 k_g_per_c = Vec3::Zero();         ///< …K (g/°C)…
+  double reference_c = 0.0;              ///< …its T0 (°C)…
+  Vec3 k_stderr_g_per_c = Vec3::Zero();  ///< …and the standard errors of K
+};
 
 /// Counters of samples seen by the session.
 struct SampleCounters {
@@ -150,6 +167,13 @@ struct SessionSnapshot {
   Verdict verdict;
   OutlierReport outlier_test;       ///< the test behind the poses' outlier flags
   double temperature_span_c = NAN;  ///< over the captured poses (°C)
+
+  // The recording the session started from (none: recording_bouts == 0).
+  std::string recording_label;
+  std::size_t recording_bouts = 0;
+  double recording_d_efficiency = NAN;
+  std::vector<Vec3> recording_directions;  ///< bouts' unit directions (calibrated once fitted)
+  std::array<bool, kTargetCount> target_from_recording{};  ///< covered by it: not asked for
 
   // Live.
   StillnessStatus stillness;     ///< state, progress 0–1, window mean and SD
@@ -207,6 +231,16 @@ class Session {
 
   void setMode(CaptureMode mode);
 
+  /// Starts from a recording's free-living calibration: its bouts join every fit and the
+  /// targets it covers are no longer asked for. Replaces an earlier one; not journaled (the
+  /// exported calibration file records it as a source).
+  void startFromRecording(RecordingBase base);
+  /// Forgets the recording: the desk poses alone again.
+  void forgetRecording();
+  const std::optional<RecordingBase>& recording() const { return recording_; }
+  /// What the fit used: the recording's bouts, then the poses (fit.residuals_g's order).
+  std::vector<Observation> fittedObservations() const;
+
   /// The state now (live fields refreshed on each call). Copy it for the GUI.
   const SessionSnapshot& snapshot();
   /// The captured observations, in capture order.
@@ -234,6 +268,7 @@ class Session {
   SessionOptions options_;
   StillnessDetector detector_;
   std::vector<Observation> observations_;
+  std::optional<RecordingBase> recording_;
   std::unique_ptr<Journal> journal_;
   SessionSnapshot snapshot_;
   std::string recovery_note_;

@@ -10,6 +10,7 @@ add_executable(icocal_core_tests
   test_stillness.cpp
   test_session.cpp
   test_verdict.cpp
+  test_recording_base.cpp
   test_journal.cpp
   test_rooms.cpp
   test_autocal.cpp

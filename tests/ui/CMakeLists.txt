@@ -18,6 +18,7 @@ add_executable(icocal_ui_tests
   test_gui_e2e.cpp
   test_held_sensor.cpp
   test_sessions.cpp
+  test_recording_start.cpp
   test_portal_dialog.cpp
   x_server.cpp
 )

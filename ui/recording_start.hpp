@@ -1,0 +1,64 @@
+// "Start from a recording": the free-living calibration of a wearable's own recording
+// (core/files/autocal_run.hpp) runs beside the UI thread, with its progress and a cancel, and
+// becomes the session's RecordingBase: the recording's still bouts, which join every fit, and
+// the desk targets they leave for the person to take. An autocal result (`icocal autocal
+// --out`, an .icocal.json file) starts the same way without reading the recording again.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/capture/session.hpp"
+#include "core/files/autocal_run.hpp"
+#include "core/files/calibration_file.hpp"
+#include "core/model/result.hpp"
+
+namespace icocal::ui {
+
+/// What a recording gave: the session's base and what to tell the person.
+struct RecordingOutcome {
+  RecordingBase base;
+  std::string summary;  ///< "knee.cwa: 212 still bouts over 71.2 h, D-efficiency 83 %"
+  std::vector<std::string> warnings;  ///< the free-living verdict's reasons when it failed
+};
+
+/// The base from a finished autocal report; an error when it has no fit.
+Result<RecordingOutcome> outcomeFromReport(const AutocalReport& report);
+/// The base from an autocal result file; an error when it is not one.
+Result<RecordingOutcome> outcomeFromCalibrationFile(const CalibrationFile& file,
+                                                    const std::string& path);
+
+/// One recording at a time, read on a worker thread.
+class RecordingStart {
+ public:
+  RecordingStart() = default;
+  ~RecordingStart();  ///< cancels a read still running and waits for it
+  RecordingStart(const RecordingStart&) = delete;
+  RecordingStart& operator=(const RecordingStart&) = delete;
+
+  /// Starts reading `path` (a recording, or an .icocal.json autocal result). Refuses while
+  /// another is read.
+  Status start(const std::string& path);
+  bool running() const { return worker_.joinable() && !done_->load(); }
+  /// The fraction read (0–1) while running.
+  double progress() const { return progress_->load(); }
+  const std::string& path() const { return path_; }
+  /// Asks the worker to stop; poll() then answers "cancelled".
+  void cancel() { cancel_->store(true); }
+  /// The answer, once, when the worker has finished.
+  std::optional<Result<RecordingOutcome>> poll();
+
+ private:
+  std::string path_;
+  std::thread worker_;
+  std::shared_ptr<std::atomic<bool>> done_ = std::make_shared<std::atomic<bool>>(false);
+  std::shared_ptr<std::atomic<bool>> cancel_ = std::make_shared<std::atomic<bool>>(false);
+  std::shared_ptr<std::atomic<double>> progress_ = std::make_shared<std::atomic<double>>(0.0);
+  std::shared_ptr<std::optional<Result<RecordingOutcome>>> result_;
+};
+
+}  // namespace icocal::ui
