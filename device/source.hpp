@@ -75,8 +75,8 @@ struct SourceCounters {
 /// Options shared by all sources; each source uses the ones that concern it.
 struct SourceOptions {
   std::size_t ring_capacity = 1u << 16;  ///< samples the ring buffer holds (rounded up to 2^k)
-  double replay_speed = 1.0;     ///< replay: 1 = the recording's own pace, 0 = as fast as possible
-  double sim_rate_hz = 100.0;    ///< sim: output data rate
+  double replay_speed = 1.0;   ///< replay: 1 = the recording's own pace, 0 = as fast as possible
+  double sim_rate_hz = 100.0;  ///< sim: output data rate
   /// sim: how many times faster than real time samples come (their timestamps unchanged:
   /// a 60 s tour at 30 comes in 2 s and reads as 60 s). 1: real time.
   double sim_speed = 1.0;

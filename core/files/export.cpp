@@ -563,8 +563,8 @@ namespace {
 std::string temperatureTermText(const TemperatureTerm& t) {
   return "K = (" + fixedText(1000 * t.coefficients_g_per_c(0), 3) + ", " +
          fixedText(1000 * t.coefficients_g_per_c(1), 3) + ", " +
-         fixedText(1000 * t.coefficients_g_per_c(2), 3) + ") mg/°C about T0 = " +
-         fixedText(t.reference_c, 2) + " °C";
+         fixedText(1000 * t.coefficients_g_per_c(2), 3) +
+         ") mg/°C about T0 = " + fixedText(t.reference_c, 2) + " °C";
 }
 
 }  // namespace
