@@ -63,6 +63,19 @@ std::string summaryOf(const RecordingBase& base) {
   return s;
 }
 
+/// The rest of a base once its bouts and temperature term are in: the bouts corrected to
+/// T0, the design's D-efficiency, the desk top-up and the summary.
+void completeBase(RecordingOutcome& out) {
+  RecordingBase& b = out.base;
+  correctTemperature(b);
+  std::vector<Vec3> directions;
+  for (const Observation& o : b.bouts) directions.push_back(o.mean);
+  const DeskTopUp top_up = suggestDeskTopUp(directions);
+  b.d_efficiency = top_up.d_free_living;
+  b.top_up_targets = topUpTargets(top_up);
+  out.summary = summaryOf(b);
+}
+
 }  // namespace
 
 Result<RecordingOutcome> outcomeFromReport(const AutocalReport& report) {
@@ -84,13 +97,7 @@ Result<RecordingOutcome> outcomeFromReport(const AutocalReport& report) {
     b.reference_c = c.reference_c;
     b.k_stderr_g_per_c = report.fit->standard_errors.tail<3>();
   }
-  correctTemperature(b);
-  std::vector<Vec3> directions;
-  for (const Observation& o : b.bouts) directions.push_back(o.mean);
-  const DeskTopUp top_up = suggestDeskTopUp(directions);
-  b.d_efficiency = top_up.d_free_living;
-  b.top_up_targets = topUpTargets(top_up);
-  out.summary = summaryOf(b);
+  completeBase(out);
   if (!report.verdict.good_enough) out.warnings = report.verdict.reasons;
   return out;
 }
@@ -117,13 +124,7 @@ Result<RecordingOutcome> outcomeFromCalibrationFile(const CalibrationFile& file,
     b.reference_c = file.temperature->reference_c;
     b.k_stderr_g_per_c = file.temperature->stderr_g_per_c;
   }
-  correctTemperature(b);
-  std::vector<Vec3> directions;
-  for (const Observation& o : b.bouts) directions.push_back(o.mean);
-  const DeskTopUp top_up = suggestDeskTopUp(directions);
-  b.d_efficiency = top_up.d_free_living;
-  b.top_up_targets = topUpTargets(top_up);
-  out.summary = summaryOf(b);
+  completeBase(out);
   if (file.failed) out.warnings = file.failed_reasons;
   return out;
 }
