@@ -1,13 +1,16 @@
 // `icocal calibrate`: find the still windows of a raw recording (free poses), fit, report.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "app/commands.hpp"
 #include "app/verdict_options.hpp"
 #include "core/capture/stillness.hpp"
 #include "core/files/calibration_file.hpp"
+#include "core/files/export.hpp"
 #include "core/files/fit_json.hpp"
 #include "core/files/recording.hpp"
 #include "core/model/fit.hpp"
@@ -33,8 +36,55 @@ struct CalibrateArgs {
   std::string method = "geometric";
   bool json = false;
   std::string out;
+  std::string in_use;  ///< --cal FILE|auto: the calibration in use, checked on the same poses
   VerdictArgs verdict;
 };
+
+// --cal: the calibration the device uses now, on the same still poses as the new fit, so the
+// user sees whether it is still good. RMS and largest of |A(v)| − 1 g over the windows.
+struct InUseCheck {
+  std::string name;  ///< the file, or "the _icocal key in its header"
+  CalibrationFile file;
+  double rms_mg = NAN, max_mg = NAN;
+  std::size_t poses = 0;
+};
+
+// The calibration in use is "still good" when its RMS on the poses is within this of the new
+// fit's (which is fitted to these very poses, so it is the lower one as a rule).
+constexpr double kStillGoodMarginMg = 1.0;
+
+void measureInUse(InUseCheck& check, const std::vector<Observation>& windows) {
+  double sum2 = 0.0, worst = 0.0;
+  for (const Observation& o : windows) {
+    const double r = (check.file.calibratedFromG(o.mean, o.temperature).norm() - 1.0) * 1000.0;
+    sum2 += r * r;
+    worst = std::max(worst, std::abs(r));
+  }
+  check.poses = windows.size();
+  if (!windows.empty()) {
+    check.rms_mg = std::sqrt(sum2 / static_cast<double>(windows.size()));
+    check.max_mg = worst;
+  }
+}
+
+void printInUse(const InUseCheck& check, const FitResult* fit) {
+  std::printf("\nCalibration in use: %s (%s, created %s)\n", check.name.c_str(),
+              check.file.sensor.name.c_str(), check.file.created.c_str());
+  if (check.poses == 0) {
+    std::printf("  no still pose to check it on\n");
+    return;
+  }
+  std::printf("  RMS of |a| − 1 g on these %zu poses  %.2f mg (largest %.2f mg)\n", check.poses,
+              check.rms_mg, check.max_mg);
+  if (!fit) return;
+  const double now_mg = 1000.0 * std::sqrt(fit->mse_after_g2);
+  std::printf("  the new fit on the same poses         %.2f mg\n", now_mg);
+  std::printf("  %s\n", check.rms_mg <= now_mg + kStillGoodMarginMg
+                            ? "The calibration in use is within 1 mg of the new fit: it is still "
+                              "good."
+                            : "The new fit is better by more than 1 mg: the calibration in use "
+                              "has drifted; consider replacing it (icocal send for an Axivity).");
+}
 
 void printReport(const CalibrateArgs& args, const RecordingReader& reader, const InputUnits& units,
                  const std::string& units_note, const StillWindows& found, std::size_t malformed,
@@ -130,6 +180,19 @@ int runCalibrate(const CalibrateArgs& args) {
     std::fprintf(stderr, "icocal calibrate: %s\n", reader.error().message.c_str());
     return 1;
   }
+  std::optional<InUseCheck> in_use;
+  if (!args.in_use.empty()) {
+    InUseCheck check;
+    auto file = args.in_use == "auto" ? calibrationFromRecording(*reader)
+                                      : readCalibrationFile(args.in_use);
+    if (!file) {
+      std::fprintf(stderr, "icocal calibrate: --cal: %s\n", file.error().message.c_str());
+      return 1;
+    }
+    check.name = args.in_use == "auto" ? "the _icocal key in its header" : args.in_use;
+    check.file = std::move(*file);
+    in_use = std::move(check);
+  }
   if (reader->csv() && reader->layout().time_column < 0 &&
       !std::isfinite(reader->layout().row_rate_hz)) {
     std::fprintf(stderr,
@@ -205,8 +268,22 @@ int runCalibrate(const CalibrateArgs& args) {
     verdict.temperature_span_c = temperatureSpan(found.windows);
   }
 
+  if (in_use) measureInUse(*in_use, found.windows);
+
   if (args.json) {
     nlohmann::json j = result ? fitResultToJson(*result) : nlohmann::json::object();
+    if (in_use) {
+      j["calibration_in_use"] = {{"source", in_use->name},
+                                 {"created", in_use->file.created},
+                                 {"poses", in_use->poses},
+                                 {"rms_mg", in_use->rms_mg},
+                                 {"max_mg", in_use->max_mg}};
+      if (result) {
+        const double fit_mg = 1000.0 * std::sqrt(result->mse_after_g2);
+        j["calibration_in_use"]["fit_rms_mg"] = fit_mg;
+        j["calibration_in_use"]["still_good"] = in_use->rms_mg <= fit_mg + kStillGoodMarginMg;
+      }
+    }
     addVerdictJson(j, verdict, *gravity);
     if (!result) j["error"] = error;
     if (!hint.empty()) j["hint"] = hint;
@@ -228,6 +305,7 @@ int runCalibrate(const CalibrateArgs& args) {
     printReport(args, *reader, units, units_note, found, malformed, result, error);
     if (result && !hint.empty()) std::printf("\nwarning: %s\n", hint.c_str());
     if (result) printVerdict(*result, verdict, *gravity);
+    if (in_use) printInUse(*in_use, result);
   }
   if (!result) {
     if (!args.json) std::fprintf(stderr, "icocal calibrate: cannot calibrate: %s\n", error.c_str());
@@ -285,6 +363,9 @@ void addCalibrateCommand(CLI::App& cli, Run& run) {
   cmd->add_option("--method", args->method, "geometric (default), closed or recursive");
   cmd->add_flag("--json", args->json, "Print JSON");
   cmd->add_option("--out,-o", args->out, "Write the calibration file (*.icocal.json)");
+  cmd->add_option("--cal,-c", args->in_use,
+                  "The calibration in use (*.icocal.json, or 'auto': the _icocal key in a .cwa "
+                  "header): its error on the same poses is shown beside the new fit's");
   addVerdictOptions(cmd, args->verdict);
   cmd->callback([&run, args] { run = [args] { return runCalibrate(*args); }; });
 }

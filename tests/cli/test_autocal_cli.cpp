@@ -396,6 +396,65 @@ TEST_F(AutocalCli, CalAutoUsesTheKeyInTheRecordingsHeaderAndSendRefusesATemperat
   EXPECT_FALSE(std::filesystem::exists(path("x.cwa")));
 }
 
+// calibrate --cal FILE|auto: the calibration in use (a file, or the key in the .cwa header),
+// on the same still poses as the new fit, so the user sees whether it still holds.
+TEST_F(AutocalCli, CalibrateCalAutoShowsTheErrorOfTheCalibrationInUseBesideTheNewFit) {
+  simulate("d.cwa", "--days 1 --rate 12.5 --seed 7");
+  ASSERT_EQ(icocal("autocal --input " + path("d.cwa") + " --temperature off --out " +
+                   path("so.icocal.json"))
+                .status,
+            0);
+  // Another sensor's calibration: what a device carries after a mix-up or a large drift.
+  simulate("other.cwa", "--days 1 --rate 12.5 --seed 7 --truth-seed 99");
+  ASSERT_EQ(icocal("autocal --input " + path("other.cwa") + " --temperature off --out " +
+                   path("other.icocal.json"))
+                .status,
+            0);
+  simulate("k.cwa", "--days 1 --rate 12.5 --seed 7 --key-from " + path("so.icocal.json"));
+  simulate("wrong.cwa", "--days 1 --rate 12.5 --seed 7 --key-from " + path("other.icocal.json"));
+
+  auto r = icocal("calibrate --input " + path("k.cwa") + " --cal auto --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json own = Json::parse(r.out);
+  ASSERT_TRUE(own.contains("calibration_in_use")) << r.out;
+  const Json& in_use = own["calibration_in_use"];
+  EXPECT_EQ(in_use["source"], "the _icocal key in its header");
+  EXPECT_EQ(in_use["poses"].get<std::size_t>(), own["windows"].get<std::size_t>());
+  EXPECT_GT(in_use["poses"].get<std::size_t>(), 20u);
+  // The device's own calibration: within 1 mg RMS of a fit made on these very poses.
+  const double fit_mg = in_use["fit_rms_mg"].get<double>();
+  EXPECT_NEAR(fit_mg, 1000.0 * std::sqrt(own["mse_after_g2"].get<double>()), 1e-9);
+  EXPECT_LT(in_use["rms_mg"].get<double>(), fit_mg + 1.0) << r.out;
+  EXPECT_GT(in_use["rms_mg"].get<double>(), 0.5) << r.out;
+  EXPECT_TRUE(in_use["still_good"].get<bool>()) << r.out;
+  // --cal FILE gives the same figure (the key keeps 7 significant digits).
+  r = icocal("calibrate --input " + path("k.cwa") + " --cal " + path("so.icocal.json") + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NEAR(Json::parse(r.out)["calibration_in_use"]["rms_mg"].get<double>(),
+              in_use["rms_mg"].get<double>(), 1e-3);
+  r = icocal("calibrate --input " + path("k.cwa") + " --cal auto");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("Calibration in use: the _icocal key in its header"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("it is still good"), std::string::npos) << r.out;
+
+  // Another sensor's key: the error under it is far above the new fit's, and said so.
+  r = icocal("calibrate --input " + path("wrong.cwa") + " --cal auto --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json wrong = Json::parse(r.out);
+  EXPECT_GT(wrong["calibration_in_use"]["rms_mg"].get<double>(),
+            wrong["calibration_in_use"]["fit_rms_mg"].get<double>() + 3.0)
+      << r.out;
+  EXPECT_FALSE(wrong["calibration_in_use"]["still_good"].get<bool>());
+  r = icocal("calibrate --input " + path("wrong.cwa") + " --cal auto");
+  EXPECT_NE(r.out.find("has drifted"), std::string::npos) << r.out;
+
+  // No key: refused with the reason, nothing calibrated.
+  r = icocal("calibrate --input " + path("d.cwa") + " --cal auto");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("no _icocal key"), std::string::npos) << r.err;
+}
+
 TEST_F(AutocalCli, FitLearnsTemperatureFromGgirsWindows) {
   const std::string table = std::string(ICOCAL_TEST_DATA_DIR) + "/ggir_spheredata.csv";
   auto r = icocal("fit --input " + table +
