@@ -149,10 +149,16 @@ struct FoundDevice {
 bool describeCwaFile(const std::string& path, FoundDevice& into);
 
 /// Every AX3/AX6 under `sysfs_root` (/sys; umockdev redirects it in the tests) by its USB
-/// ids, with its tty (interface's tty/ directory), its block device and, from `mounts`
-/// (/proc/self/mounts), where that is mounted. Never guesses drive names.
+/// ids, with its tty (interface's tty/ directory), its block device and, from the mount table
+/// `mounts`, where that is mounted. Never guesses drive names. An empty `mounts` is
+/// mountTablePath().
 std::vector<FoundDevice> findDevices(const std::string& sysfs_root = "/sys",
-                                     const std::string& mounts = "/proc/self/mounts");
+                                     const std::string& mounts = "");
+
+/// The mount table read for the drives: $ICOCAL_MOUNT_TABLE when set (a file in the same
+/// format, for the tests and for a container whose drives are mounted elsewhere), else
+/// /proc/self/mounts.
+std::string mountTablePath();
 
 /// What `icocal send` did on the device.
 struct SendReport {

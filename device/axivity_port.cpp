@@ -13,6 +13,7 @@
 #include <cctype>
 #include <cerrno>
 #include <charconv>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -480,6 +481,11 @@ bool describeCwaFile(const std::string& path, FoundDevice& into) {
   return true;
 }
 
+std::string mountTablePath() {
+  const char* path = std::getenv("ICOCAL_MOUNT_TABLE");
+  return path && *path ? std::string(path) : std::string("/proc/self/mounts");
+}
+
 std::vector<FoundDevice> findDevices(const std::string& sysfs_root, const std::string& mounts) {
   std::vector<FoundDevice> found;
   std::error_code ec;
@@ -487,7 +493,7 @@ std::vector<FoundDevice> findDevices(const std::string& sysfs_root, const std::s
   // The mount table, device → mount point.
   std::vector<std::pair<std::string, std::string>> table;
   {
-    std::ifstream in(mounts);
+    std::ifstream in(mounts.empty() ? mountTablePath() : mounts);
     std::string line;
     while (std::getline(in, line)) {
       std::istringstream fields(line);

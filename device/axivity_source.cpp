@@ -161,8 +161,13 @@ class AxivitySource final : public ImuSource, public axivity::LiveDevice {
       found_ = *rate;
       const bool ax6 = id->ax6();
       info_.path = *path;
-      info_.serial =
-          spec_.empty() || spec_.front() == '/' ? (ax6 ? "AX6" : "CWA") + id->device_id : spec_;
+      // The USB serial number as sysfs has it (the spec may differ in case, or be empty),
+      // else the type and device id, as the serial number reads on an AX3/AX6.
+      info_.serial = (ax6 ? "AX6" : "CWA") + id->device_id;
+      if (spec_.empty() || spec_.front() != '/') {
+        for (const axivity::FoundDevice& d : axivity::findDevices())
+          if (d.tty == *path) info_.serial = d.serial;
+      }
       info_.name = std::string("Axivity ") + (ax6 ? "AX6" : "AX3") + " " + info_.serial +
                    " (hardware " + id->hardware + ", firmware " + id->firmware + ")";
       info_.profile = ax6 ? "axivity-ax6" : "axivity-ax3";

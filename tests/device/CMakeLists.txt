@@ -10,6 +10,7 @@ add_executable(icocal_device_tests
   test_umockdev_hid.cpp
   test_umockdev_usb.cpp
   test_axivity.cpp
+  test_umockdev_axivity.cpp
   axivity_emulator.cpp
   test_locale.cpp
   test_noise.cpp
@@ -32,7 +33,7 @@ gtest_discover_tests(icocal_device_tests
   DISCOVERY_TIMEOUT 60)
 
 # Device emulation: the testbed lives in the test process, preloaded by umockdev-wrapper.
-foreach(suite UmockdevHid UmockdevUsb)
+foreach(suite UmockdevHid UmockdevUsb UmockdevAxivity)
   add_test(NAME device_${suite}
            COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:icocal_device_tests> --gtest_filter=${suite}.*)
   # Under ASan the umockdev preload comes before the ASan runtime: allow that.

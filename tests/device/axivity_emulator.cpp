@@ -33,10 +33,16 @@ AxivityEmulator::AxivityEmulator(AxivityEmulatorOptions options) : options_(std:
   rate_code_ = options_.rate_code;
   metadata_ = options_.metadata;
   metadata_.resize(448, ' ');
-  char templ[] = "/tmp/icocal-axivity-XXXXXX";
-  dir_ = ::mkdtemp(templ) ? templ : "/tmp";
-  link_ = dir_ + "/ttyACM0";
-  openPty();
+  if (options_.adopt_master_fd >= 0) {
+    master_ = options_.adopt_master_fd;
+    ::fcntl(master_, F_SETFL, ::fcntl(master_, F_GETFL) | O_NONBLOCK);
+    link_ = options_.adopt_port;
+  } else {
+    char templ[] = "/tmp/icocal-axivity-XXXXXX";
+    dir_ = ::mkdtemp(templ) ? templ : "";
+    link_ = dir_ + "/ttyACM0";
+    openPty();
+  }
   thread_ = std::jthread([this](std::stop_token stop) { run(stop); });
 }
 
@@ -45,10 +51,11 @@ AxivityEmulator::~AxivityEmulator() {
   if (thread_.joinable()) thread_.join();
   closePty();
   std::error_code ec;
-  std::filesystem::remove_all(dir_, ec);
+  if (!dir_.empty()) std::filesystem::remove_all(dir_, ec);
 }
 
 void AxivityEmulator::openPty() {
+  if (options_.adopt_master_fd >= 0) return;
   std::lock_guard lock(mutex_);
   char name[256] = {};
   int master = -1, slave = -1;
@@ -69,6 +76,7 @@ void AxivityEmulator::openPty() {
 }
 
 void AxivityEmulator::closePty() {
+  if (options_.adopt_master_fd >= 0) return;
   std::lock_guard lock(mutex_);
   if (slave_ >= 0) ::close(slave_);
   if (master_ >= 0) ::close(master_);
@@ -205,7 +213,15 @@ void AxivityEmulator::run(std::stop_token stop) {
       continue;
     }
     pollfd p{master_, POLLIN, 0};
-    if (::poll(&p, 1, 1) > 0 && (p.revents & POLLIN)) {
+    const int ready = ::poll(&p, 1, 1);
+    if (ready > 0 && (p.revents & POLLIN) == 0 && (p.revents & POLLHUP)) {
+      // No program has the port open (a pty's master hangs up then): wait for one.
+      streaming_ = false;
+      lock.unlock();
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      continue;
+    }
+    if (ready > 0 && (p.revents & POLLIN)) {
       char buffer[512];
       const ssize_t n = ::read(master_, buffer, sizeof buffer);
       if (n > 0) input_.append(buffer, static_cast<std::size_t>(n));

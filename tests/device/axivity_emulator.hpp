@@ -37,6 +37,11 @@ struct AxivityEmulatorOptions {
   std::uint64_t seed = 7;
   /// When set, every preview line carries these counts instead of following the tour.
   std::optional<std::array<int, 6>> fixed_counts;
+  /// Serve the master side of a pty that another owns instead of opening one: umockdev's
+  /// emulated /dev/ttyACM0 (umockdev_testbed_get_dev_fd), the device node given as `port`.
+  /// That fd is never closed here, so unplug() and replug() do nothing.
+  int adopt_master_fd = -1;
+  std::string adopt_port;
 };
 
 class AxivityEmulator {
