@@ -31,6 +31,17 @@ struct SourceChoice {
   std::string spec;   ///< what openSource() takes
   std::string label;  ///< "simulated ADXL345", "μ-IMU HID 1209:a345 (SN0001)"
   std::string note;   ///< why it cannot be used, or "" when it can
+  /// What the device said of itself (an Axivity: serial, ID, battery, clock, rate code, the
+  /// recording on its drive), as label and value rows for the Device panel.
+  std::vector<std::pair<std::string, std::string>> details;
+  std::string recording_path;  ///< an Axivity's CWA-DATA.CWA on its mounted drive, or ""
+};
+
+/// Export → "Write to device": the calibration put in the connected Axivity's metadata.
+struct DeviceWriteView {
+  bool running = false;
+  bool ok = false;
+  std::string message;  ///< the outcome in plain words ("" before the first write)
 };
 
 /// The connected source as the Device panel shows it.
@@ -139,6 +150,9 @@ struct AppState {
   SensorIdentity device_identity;
   DeviceStatusView device;
   std::vector<SourceChoice> sources;
+  /// Why the last Connect failed, in plain words, with what can be opened now ("" when none).
+  std::string connect_error;
+  DeviceWriteView device_write;
   bool demo_tour = false;
   std::optional<LoadedCalibration> loaded;
   RecordingView recording;

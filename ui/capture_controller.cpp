@@ -5,9 +5,11 @@
 #include <filesystem>
 
 #include "core/files/calibration_file.hpp"
+#include "core/files/export.hpp"
 #include "ui/settings.hpp"
 
 #ifdef ICOCAL_UI_WITH_DEVICES
+#include "device/axivity.hpp"
 #include "device/source.hpp"
 #endif
 
@@ -30,6 +32,38 @@ int demoSpeed(const AppOptions& o) {
   return o.demo_samples_per_frame > 0 ? o.demo_samples_per_frame
          : headless                   ? DemoTour::kSamplesPerFrameHeadless
                                       : DemoTour::kSamplesPerFrameInteractive;
+}
+
+// A Connect that failed, in the panel's words: the reason without the advice to run
+// `icocal devices` (the app lists them itself), then what can be opened now.
+std::string connectError(const std::string& spec, std::string message,
+                         const std::vector<SourceChoice>& sources) {
+  for (std::size_t at; (at = message.find("`icocal devices`")) != std::string::npos;) {
+    std::size_t from = at;
+    for (const char* before : {"; ", "? ", ": "}) {
+      const std::size_t b = message.rfind(before, at);
+      if (b != std::string::npos && (from == at || b > from)) from = b;
+    }
+    if (from != at && message[from] == '?') ++from;  // keep the question mark
+    const std::size_t to = message.find(';', at);
+    message.erase(from, to == std::string::npos ? std::string::npos : to - from);
+  }
+  while (!message.empty() && (message.back() == ' ' || message.back() == ';' ||
+                              message.back() == ',' || message.back() == ':'))
+    message.pop_back();
+  const std::string prefix = "cannot open " + spec + ": ";
+  if (message.rfind(prefix, 0) == 0) message.erase(0, prefix.size());
+  std::string text = "Could not connect to " + spec + ": " + message;
+  if (!text.empty() && text.back() != '.' && text.back() != '?') text += '.';
+  std::string usable;
+  for (const SourceChoice& c : sources) {
+    if (!c.note.empty()) continue;
+    usable += "\n  " + c.label + " \xe2\x80\x94 " + c.spec;
+  }
+  text += usable.empty()
+              ? "\nNothing else can be opened now: plug the sensor in and wait a few seconds."
+              : "\nWhat can be opened now (pick it above, or type its spec):" + usable;
+  return text;
 }
 
 }  // namespace
@@ -251,6 +285,7 @@ void CaptureController::pollRecording(AppState& state) {
 void CaptureController::update(AppState& state) {
   pollDialog(state);
   pollRecording(state);
+  pollDeviceWrite(state);
   if (demo_ && !demo_->finished()) {
     // "finished", not "ended": the tour's last hold stays on screen, not greyed as stale.
     if (!demo_->next(buffer_)) state.device.status = "finished";
@@ -418,35 +453,29 @@ void CaptureController::carryOut(const Request& r, AppState& state) {
         state.say("The demo tour is running: restart without --demo-tour to use a device", 8.0);
         break;
       }
-      report(connect(r.text, state, r.index == 1), "");
+      const Status st = connect(r.text, state, r.index == 1);
+      if (st) {
+        state.connect_error.clear();
+      } else {
+        refreshSources(state);
+        state.connect_error = connectError(r.text, st.error().message, state.sources);
+        state.say("Could not connect to " + r.text + ": see the Device panel", 8.0);
+      }
       break;
     }
     case Action::kNewSession: {
-      const std::size_t n = session().observations().size();
-      if (n > 0 && r.index != 1) {
-        state.confirm = Confirmation{
-            "Start a new session?",
-            "The current session (" + std::to_string(n) + " pose" + (n == 1 ? "" : "s") +
-                ") is set aside: it is kept and File \xe2\x86\x92 Recent sessions opens it "
-                "again.",
-            "New session", Request{Action::kNewSession, {}, 1}};
+      if (r.index != 1 && askBeforeSettingAside("Start a new session?", "New session",
+                                                Request{Action::kNewSession, {}, 1}, "is", state))
         break;
-      }
       keeper_.newSession(state);
       break;
     }
     case Action::kOpenSession: {
-      const std::size_t n = session().observations().size();
-      if (n > 0 && r.index != 1) {
-        state.confirm = Confirmation{
-            "Open another session?",
-            "The current session (" + std::to_string(n) + " pose" + (n == 1 ? "" : "s") +
-                ") is set aside first: it is kept and File \xe2\x86\x92 Recent sessions "
-                "opens it again.",
-            "Open " + std::filesystem::path(r.text).filename().string(),
-            Request{Action::kOpenSession, r.text, 1}};
+      if (r.index != 1 &&
+          askBeforeSettingAside("Open another session?",
+                                "Open " + std::filesystem::path(r.text).filename().string(),
+                                Request{Action::kOpenSession, r.text, 1}, "is first", state))
         break;
-      }
       if (auto st = keeper_.openSession(r.text, state); !st) {
         state.say(st.error().message, 12.0);
         break;
@@ -571,7 +600,106 @@ void CaptureController::carryOut(const Request& r, AppState& state) {
       session().forgetRecording();
       state.recording = RecordingView{};
       break;
+    case Action::kWriteToDevice:
+      writeToDevice(r, state);
+      break;
   }
+}
+
+bool CaptureController::askBeforeSettingAside(const std::string& title, const std::string& yes,
+                                              const Request& then, const char* verb,
+                                              AppState& state) {
+  const std::size_t n = session().observations().size();
+  if (n == 0) return false;
+  state.confirm = Confirmation{title,
+                               "The current session (" + std::to_string(n) + " pose" +
+                                   (n == 1 ? "" : "s") + ") " + verb +
+                                   " set aside: it is kept and File \xe2\x86\x92 Recent "
+                                   "sessions opens it again.",
+                               yes, then};
+  return true;
+}
+
+// Export → Write to device: the session's calibration into the connected Axivity's metadata
+// (`icocal send`'s path), asked first. The source is closed (the port is the device's one
+// line, and stop() restores its rate code), the write and the read-back run beside the UI
+// thread, then the device is connected again.
+void CaptureController::writeToDevice(const Request& r, AppState& state) {
+  DeviceWriteView& view = state.device_write;
+  if (device_write_.valid()) return;  // one write at a time
+  const std::string spec = r.text.empty() ? state.device.spec : r.text;
+  if (spec.rfind("axivity:", 0) != 0) {
+    view = {false, false,
+            "Only an Axivity AX3 or AX6 keeps a calibration: connect one in the Device panel."};
+    return;
+  }
+  auto file = sessionCalibrationFile(session());
+  if (!file) {
+    view = {false, false, "Nothing to write yet: " + file.error().message + "."};
+    return;
+  }
+  auto value = icocalKeyValueFor(*file, "The session's calibration");
+  if (!value) {
+    view = {false, false, "Not written: " + value.error().message + "."};
+    return;
+  }
+  const SessionSnapshot& snap = session().snapshot();
+  if (!snap.verdict.good_enough) {
+    std::string why;
+    for (const std::string& reason : snap.verdict.reasons)
+      why += (why.empty() ? "" : "; ") + reason;
+    view = {false, false,
+            "Not written: the calibration is not good enough yet" +
+                (why.empty() ? std::string(".") : " (" + why + ").") +
+                " A device should carry only a calibration that passed."};
+    return;
+  }
+  if (r.index != 1) {
+    state.confirm = Confirmation{
+        "Write the calibration to the device?",
+        "The calibration of this session (S and O) goes into the metadata of " + state.device.name +
+            " as one key, _icocal; every other key there stays as it is. The device stops "
+            "streaming while it is written and read back, then streams again. Its next "
+            "recording's header will carry the key.",
+        "Write to device", Request{Action::kWriteToDevice, spec, 1}};
+    return;
+  }
+#ifdef ICOCAL_UI_WITH_DEVICES
+  link_.disconnect(state);
+  device_write_spec_ = spec;
+  const Calibration calibration = file->calibration();
+  std::string date;
+  for (const char ch : file->created)
+    if (ch >= '0' && ch <= '9' && date.size() < 8) date += ch;
+  const std::string target = spec.substr(8);
+  view = {true, false, "Writing to the device\xe2\x80\xa6"};
+  device_write_ =
+      std::async(std::launch::async, [target, calibration, date]() -> Result<std::string> {
+        auto sent = axivity::sendCalibration(target, calibration, date);
+        if (!sent) return sent.error();
+        return "Written to " + std::string(sent->identity.ax6() ? "AX6 " : "AX3 ") +
+               sent->identity.device_id +
+               " and read back: its metadata now carries the calibration of " + date.substr(0, 4) +
+               "-" + date.substr(4, 2) + "-" + date.substr(6, 2) +
+               ", and every other key as before (" + std::to_string(sent->after.size()) +
+               " of 448 characters used).";
+      });
+#else
+  view = {false, false, "This build has no device support: nothing can be written."};
+#endif
+}
+
+void CaptureController::pollDeviceWrite(AppState& state) {
+  if (!device_write_.valid()) return;
+  state.animating = true;
+  if (device_write_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+  Result<std::string> outcome = device_write_.get();
+  DeviceWriteView& view = state.device_write;
+  view.running = false;
+  view.ok = outcome.ok();
+  view.message = outcome ? *outcome : "Not written: " + outcome.error().message;
+  if (auto st = connect(device_write_spec_, state, true); !st)
+    state.say("Could not connect to the device again: " + st.error().message, 12.0);
 }
 
 }  // namespace icocal::ui

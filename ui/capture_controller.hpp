@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <deque>
+#include <future>
 #include <memory>
 #include <string>
 #include <vector>
@@ -69,6 +70,11 @@ class CaptureController {
   void browse(const DialogRequest& request, Action then, int index, AppState& state);
   void pollDialog(AppState& state);
   void pollRecording(AppState& state);
+  void writeToDevice(const Request& r, AppState& state);
+  void pollDeviceWrite(AppState& state);
+  /// Asks before `then` sets a session with poses aside: true when it asked (there are poses).
+  bool askBeforeSettingAside(const std::string& title, const std::string& yes, const Request& then,
+                             const char* verb, AppState& state);
 
   AppOptions options_;
   SessionKeeper keeper_;
@@ -88,6 +94,8 @@ class CaptureController {
   std::deque<Sample> recent_raw_;  ///< last samples, for the loaded calibration's live |a|
   std::uint64_t last_revision_ = ~std::uint64_t{0};
   std::chrono::steady_clock::time_point last_enumeration_{};
+  std::future<Result<std::string>> device_write_;  ///< Write to device, beside the UI thread
+  std::string device_write_spec_;                  ///< the device written to, reconnected after
 };
 
 }  // namespace icocal::ui

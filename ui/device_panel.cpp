@@ -53,6 +53,29 @@ class DevicePanel final : public Panel {
       ImGui::TextDisabled("Recording: type replay:FILE below");
       ImGui::EndCombo();
     }
+    const SourceChoice* chosen = nullptr;
+    for (const SourceChoice& c : state.sources)
+      if (c.spec == selected_) chosen = &c;
+    if (chosen && !chosen->details.empty()) {
+      // What the device said of itself when it was listed (an Axivity), and its recording.
+      for (const auto& [label, value] : chosen->details) {
+        if (label.empty()) {
+          ImGui::TextColored(kDim, "%s", value.c_str());
+        } else {
+          labelValue(label.c_str(), value.c_str(), value_x);
+        }
+      }
+      if (!chosen->recording_path.empty() && !state.demo_tour) {
+        ImGui::BeginDisabled(state.recording.running);
+        if (ImGui::Button("Start from its recording"))
+          state.request(Action::kStartFromRecording, chosen->recording_path);
+        ImGui::EndDisabled();
+        probeItem(state.probes, "device_start_from_recording");
+        if (ImGui::IsItemHovered())
+          ImGui::SetTooltip("Autocalibrate from %s, then take only the desk poses it misses",
+                            chosen->recording_path.c_str());
+      }
+    }
     ImGui::SetNextItemWidth(-1);
     const bool enter = ImGui::InputTextWithHint(
         "##spec", "or a spec: replay:FILE.csv, serial:/dev/ttyACM0", spec_text_, sizeof spec_text_,
@@ -84,6 +107,12 @@ class DevicePanel final : public Panel {
                                     : "The simulated sensor tours the 12 targets by itself");
     }
 
+    if (!state.connect_error.empty()) {
+      ImGui::PushTextWrapPos(0);
+      ImGui::TextColored(kBad, "%s", state.connect_error.c_str());
+      ImGui::PopTextWrapPos();
+      probeItem(state.probes, "device_connect_error");
+    }
     ImGui::Spacing();
     statusDot(statusColour(d.status));
     ImGui::TextUnformatted(d.connected ? d.status.c_str() : "not connected");

@@ -32,10 +32,7 @@ std::string defaultExportStem(const SensorIdentity& device, const std::string& d
   return stem;
 }
 
-namespace {
-
-Status writeExport(Session& session, const std::string& path, ExportFormat format,
-                   const ReportRecord& record) {
+Result<CalibrationFile> sessionCalibrationFile(Session& session) {
   const SessionSnapshot& s = session.snapshot();
   if (!s.fit)
     return Error{"nothing to save yet: " + (s.no_fit_reason.empty()
@@ -62,6 +59,15 @@ Status writeExport(Session& session, const std::string& path, ExportFormat forma
       file->temperature = TemperatureTerm{recording->k_g_per_c, recording->reference_c,
                                           recording->k_stderr_g_per_c};
   }
+  return file;
+}
+
+namespace {
+
+Status writeExport(Session& session, const std::string& path, ExportFormat format,
+                   const ReportRecord& record) {
+  auto file = sessionCalibrationFile(session);
+  if (!file) return file.error();
   if (format == ExportFormat::kCalibrationFile) return writeCalibrationFile(path, *file);
   const std::string name = std::filesystem::path(path).filename().string();
   const std::string text = format == ExportFormat::kCHeader ? calibrationCHeader(*file)

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/capture/session.hpp"
+#include "core/files/calibration_file.hpp"
 #include "core/model/result.hpp"
 #include "ui/app_state.hpp"
 
@@ -12,6 +13,10 @@ namespace icocal::ui {
 
 /// "device_serial_YYYY-MM-DD" from a device identity and a date, safe as a file name.
 std::string defaultExportStem(const SensorIdentity& device, const std::string& date_iso);
+
+/// The session's fit as a calibration file (with a recording's sources and temperature term),
+/// or why there is none yet.
+Result<CalibrationFile> sessionCalibrationFile(Session& session);
 
 /// Writes the session's fit to `path` in `format` (atomically: a temporary file renamed) and
 /// puts the outcome in state.export_message / export_ok.

@@ -109,6 +109,7 @@ class ExportPanel final : public Panel {
       ImGui::PushTextWrapPos(0);
     }
     ImGui::PopTextWrapPos();
+    deviceWrite(state);
 
     heading("Verify a calibration");
     if (state.verify_path_revision != verify_revision_) {  // pre-filled with the file just saved
@@ -158,6 +159,30 @@ class ExportPanel final : public Panel {
     else if (std::isfinite(l.live_norm_g))
       ImGui::TextColored(kDim, "%+.1f mg from 1 g (uncalibrated %.4f g; 1 mg = 0.001 g)",
                          (l.live_norm_g - 1.0) * 1e3, l.live_uncalibrated_g);
+    ImGui::PopTextWrapPos();
+  }
+
+  // Write to device: an Axivity keeps the calibration in its metadata (icocal send's path).
+  static void deviceWrite(AppState& state) {
+    const DeviceWriteView& w = state.device_write;
+    const bool axivity = state.device.connected && state.device.spec.rfind("axivity:", 0) == 0;
+    if (!axivity && !w.running && w.message.empty()) return;
+    ImGui::BeginDisabled(!axivity || !state.snapshot.fit || w.running);
+    if (ImGui::Button("Write to device")) state.request(Action::kWriteToDevice, state.device.spec);
+    ImGui::EndDisabled();
+    probeItem(state.probes, "export_write_device");
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+      ImGui::SetTooltip(
+          "Put this calibration in the Axivity's metadata (one key, _icocal; the "
+          "other keys stay); its next recording carries it");
+    ImGui::PushTextWrapPos(0);
+    if (w.running) {
+      ImGui::SameLine();
+      ImGui::TextColored(kDim, "writing and reading back\xe2\x80\xa6");
+    } else if (!w.message.empty()) {
+      ImGui::TextColored(w.ok ? kGood : kBad, "%s", w.message.c_str());
+      probeItem(state.probes, "export_write_device_message");
+    }
     ImGui::PopTextWrapPos();
   }
 

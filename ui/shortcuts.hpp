@@ -42,6 +42,7 @@ enum class Action {
   kStartFromRecording,  ///< autocalibrate the recording Request::text and start from it
   kCancelRecording,     ///< stop reading the recording
   kForgetRecording,     ///< the desk poses alone again
+  kWriteToDevice,  ///< put the calibration in the connected Axivity's metadata (index 1: confirmed)
 };
 
 /// A key as the GLFW backend reports it (GLFW key codes), with modifiers.

@@ -1,6 +1,9 @@
 #include "ui/source_link.hpp"
 
 #ifdef ICOCAL_UI_WITH_DEVICES
+#include <cstdio>
+
+#include "device/axivity.hpp"
 #include "device/recorder.hpp"
 #include "device/source.hpp"
 #endif
@@ -117,15 +120,79 @@ void SourceLink::refreshStatus(AppState& state) {
 #endif
 }
 
+#ifdef ICOCAL_UI_WITH_DEVICES
+namespace {
+
+// An Axivity's entry: what it answered (the note's "; "-separated parts: ID, battery, clock,
+// rate code) and the recording on its drive, as rows. Its note is what it said of itself, not
+// why it cannot be used, unless its port could not be asked.
+void describeAxivity(const SourceEntry& e, const std::vector<axivity::FoundDevice>& found,
+                     SourceChoice& c) {
+  c.details.push_back({"Serial", e.info.serial});
+  const bool answered = e.note.rfind("ID ", 0) == 0;
+  if (answered) {
+    std::string rest = e.note;
+    while (!rest.empty()) {
+      const std::size_t at = rest.find("; ");
+      const std::string part = rest.substr(0, at);
+      rest = at == std::string::npos ? std::string() : rest.substr(at + 2);
+      if (part.rfind("ID ", 0) == 0) c.details.push_back({"ID", part.substr(3)});
+      if (part.rfind("battery ", 0) == 0) c.details.push_back({"Battery", part.substr(8)});
+      if (part.rfind("clock ", 0) == 0) c.details.push_back({"Clock", part.substr(6)});
+      if (part.rfind("rate code ", 0) == 0) c.details.push_back({"Rate code", part.substr(10)});
+    }
+    c.note.clear();
+  }
+  for (const axivity::FoundDevice& d : found) {
+    if (d.serial != e.info.serial) continue;
+    if (d.data_file.empty()) {
+      if (!d.block.empty()) c.details.push_back({"Drive", d.block + " (not mounted)"});
+      break;
+    }
+    char text[160];
+    if (!d.recording_start.empty()) {
+      std::snprintf(text, sizeof text, "from %s, %.1f h, %.1f MB", d.recording_start.c_str(),
+                    d.recording_s / 3600.0, static_cast<double>(d.data_size) / 1e6);
+    } else {
+      std::snprintf(text, sizeof text, "no data yet, %.1f MB",
+                    static_cast<double>(d.data_size) / 1e6);
+    }
+    c.details.push_back({"Recording", text});
+    if (d.recording_has_icocal_key)
+      c.details.push_back({"", "its header carries an icocal calibration"});
+    if (!d.recording_start.empty()) c.recording_path = d.data_file;
+    break;
+  }
+}
+
+}  // namespace
+#endif
+
 void SourceLink::refreshSources(AppState& state) {
 #ifdef ICOCAL_UI_WITH_DEVICES
   std::vector<SourceChoice> choices;
-  for (const SourceEntry& e : enumerateSources()) {
+  const std::vector<SourceEntry> entries = enumerateSources();
+  std::vector<axivity::FoundDevice> found;
+  for (const SourceEntry& e : entries)
+    if (e.spec.rfind("axivity:", 0) == 0 && found.empty()) found = axivity::findDevices();
+  for (const SourceEntry& e : entries) {
     SourceChoice c;
     c.spec = e.spec;
     c.label = e.info.name.empty() ? e.spec : e.info.name;
-    if (!e.info.serial.empty() && e.spec != "sim") c.label += " (" + e.info.serial + ")";
-    c.note = e.note;
+    if (!e.info.serial.empty() && e.spec != "sim" && e.spec.rfind("axivity:", 0) != 0)
+      c.label += " (" + e.info.serial + ")";
+    c.note = e.spec == "sim" ? std::string() : e.note;  // the simulator's is a description
+    if (e.spec.rfind("axivity:", 0) == 0) {
+      // Connected to it, its port is ours: what it said before it was opened still holds.
+      if (source_ && state.device.spec == e.spec && axivity_answers_.count(e.spec)) {
+        c = axivity_answers_[e.spec];
+        choices.push_back(std::move(c));
+        continue;
+      }
+      describeAxivity(e, found, c);
+      if (c.note.empty()) axivity_answers_[e.spec] = c;
+      if (source_ && state.device.spec == e.spec) c.note.clear();  // held by us, not another
+    }
     if (!e.matched && c.note.empty() && e.info.transport != Transport::Serial)
       c.note = "no device profile matches it";
     choices.push_back(std::move(c));

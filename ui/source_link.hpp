@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -84,6 +85,7 @@ class SourceLink {
   std::chrono::steady_clock::time_point rate_start_ = std::chrono::steady_clock::now();
   std::uint64_t rate_samples_ = 0;
   std::string last_status_;
+  std::map<std::string, SourceChoice> axivity_answers_;  ///< spec → what it said when listed
 };
 
 }  // namespace icocal::ui

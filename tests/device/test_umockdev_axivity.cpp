@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "ax3_umockdev.hpp"
 #include "axivity_emulator.hpp"
 #include "core/files/axivity_key.hpp"
 #include "core/files/cwa_writer.hpp"
@@ -32,41 +33,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-constexpr const char* kUsb = "/devices/pci0000:00/0000:00:14.0/usb1/1-2";
-
-std::string ax3Description() {
-  const std::string usb = kUsb;
-  const std::string disk = usb + "/1-2:1.2/host6/target6:0:0/6:0:0:0/block/sdc";
-  return "P: " + usb +
-         "\n"
-         "E: SUBSYSTEM=usb\nE: DEVTYPE=usb_device\nE: ID_SERIAL_SHORT=CWA40123\n"
-         "A: idVendor=04d8\nA: idProduct=0057\nA: serial=CWA40123\n"
-         "A: manufacturer=Newcastle University\nA: product=AX3 Composite Device\n\n"
-         "P: " +
-         usb +
-         "/1-2:1.0\n"
-         "E: SUBSYSTEM=usb\nE: DEVTYPE=usb_interface\nE: DRIVER=cdc_acm\n"
-         "A: bInterfaceClass=02\nA: bInterfaceNumber=00\n\n"
-         "P: " +
-         usb +
-         "/1-2:1.0/tty/ttyACM0\n"
-         "N: ttyACM0\nE: DEVNAME=/dev/ttyACM0\nE: SUBSYSTEM=tty\n\n"
-         "P: " +
-         usb +
-         "/1-2:1.2\n"
-         "E: SUBSYSTEM=usb\nE: DEVTYPE=usb_interface\nE: DRIVER=usb-storage\n"
-         "A: bInterfaceClass=08\nA: bInterfaceNumber=02\n\n"
-         "P: " +
-         disk +
-         "\n"
-         "N: sdc=00\nE: DEVNAME=/dev/sdc\nE: SUBSYSTEM=block\nE: DEVTYPE=disk\n\n"
-         "P: " +
-         disk +
-         "/sdc1\n"
-         "N: sdc1=00\nE: DEVNAME=/dev/sdc1\nE: SUBSYSTEM=block\nE: DEVTYPE=partition\n"
-         "A: partition=1\n\n";
-}
-
 Calibration keyCalibration() {
   Calibration c;
   c.S << 1.012, 0.002, -0.003, 0.002, 0.991, 0.001, -0.003, 0.001, 1.004;
@@ -78,7 +44,7 @@ class UmockdevAxivity : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!testing::inMockEnvironment()) GTEST_SKIP();
-    ASSERT_TRUE(bed_.addFromString(ax3Description()));
+    ASSERT_TRUE(bed_.addFromString(testing::ax3Description()));
     const int master = umockdev_testbed_get_dev_fd(bed_.get(), "/dev/ttyACM0");
     ASSERT_GE(master, 0) << "umockdev gave no pty for /dev/ttyACM0";
     testing::AxivityEmulatorOptions o;
@@ -107,11 +73,8 @@ class UmockdevAxivity : public ::testing::Test {
       ASSERT_TRUE((*writer)->add(s).ok());
     }
     ASSERT_TRUE((*writer)->close().ok());
-    std::string escaped = mount_.string();
-    escaped.replace(escaped.find(' '), 1, "\\040");
     mounts_ = (dir_ / "mounts").string();
-    std::ofstream(mounts_) << "proc /proc proc rw 0 0\n/dev/sdc1 " << escaped
-                           << " vfat rw,nosuid,nodev 0 0\n";
+    testing::writeAx3MountTable(mounts_, mount_);
     ::setenv("ICOCAL_MOUNT_TABLE", mounts_.c_str(), 1);
   }
   void TearDown() override {
@@ -204,7 +167,7 @@ TEST_F(UmockdevAxivity, SendByItsSerialNumberKeepsTheOtherKeys) {
 }
 
 TEST_F(UmockdevAxivity, UnpluggedTheSerialNumberIsNotFound) {
-  bed_.remove(std::string("/sys") + kUsb);
+  bed_.remove(std::string("/sys") + testing::kAx3UsbPath);
   EXPECT_TRUE(axivity::findDevices().empty());
   auto gone = openSource("axivity:CWA40123");
   ASSERT_FALSE(gone.ok());

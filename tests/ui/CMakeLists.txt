@@ -20,9 +20,15 @@ add_executable(icocal_ui_tests
   test_sessions.cpp
   test_recording_start.cpp
   test_portal_dialog.cpp
+  test_axivity_app.cpp
+  ${PROJECT_SOURCE_DIR}/tests/device/axivity_emulator.cpp
   x_server.cpp
 )
-target_link_libraries(icocal_ui_tests PRIVATE icocal_ui GTest::gtest_main icocal_warnings PkgConfig::GIO)
+pkg_check_modules(UI_UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
+find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
+target_include_directories(icocal_ui_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/device)
+target_link_libraries(icocal_ui_tests PRIVATE icocal_ui GTest::gtest_main icocal_warnings PkgConfig::GIO
+                      PkgConfig::UI_UMOCKDEV util)
 target_compile_definitions(icocal_ui_tests PRIVATE
   ICOCAL_APP_PATH="$<TARGET_FILE:icocal-app>"
   ICOCAL_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
@@ -33,4 +39,11 @@ if(ICOCAL_SANITIZE)
             PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/dri /usr/lib/dri REQUIRED NO_DEFAULT_PATH)
   target_compile_definitions(icocal_ui_tests PRIVATE ICOCAL_GL_DRIVER_PRELOAD="${ICOCAL_GL_DRIVER}")
 endif()
-gtest_discover_tests(icocal_ui_tests PROPERTIES LABELS ui TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(icocal_ui_tests TEST_FILTER "-Umockdev*"
+  PROPERTIES LABELS ui TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+# The app with an Axivity AX3 in emulated sysfs: the testbed lives in the test process,
+# preloaded by umockdev-wrapper (tests/device/ax3_umockdev.hpp).
+add_test(NAME ui_UmockdevAxivityApp
+         COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:icocal_ui_tests> --gtest_filter=UmockdevAxivityApp.*)
+set_tests_properties(ui_UmockdevAxivityApp PROPERTIES LABELS "ui;umockdev" TIMEOUT 120
+  ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0")
