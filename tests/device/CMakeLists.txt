@@ -28,9 +28,15 @@ if(TARGET icocal)
   add_dependencies(icocal_device_tests icocal)
 endif()
 gtest_discover_tests(icocal_device_tests
-  TEST_FILTER "-Umockdev*"
+  TEST_FILTER "-Umockdev*:AxivityEmulated.TwelvePoseSessionReachesGoodEnoughAndRestoresTheRate"
   PROPERTIES LABELS device TIMEOUT 60
   DISCOVERY_TIMEOUT 60)
+
+# The 12-pose session on the emulated AX3 runs in wall time (about 30–36 s): its own timeout.
+add_test(NAME device_AxivityEmulated_TwelvePoseSession
+         COMMAND icocal_device_tests
+                 --gtest_filter=AxivityEmulated.TwelvePoseSessionReachesGoodEnoughAndRestoresTheRate)
+set_tests_properties(device_AxivityEmulated_TwelvePoseSession PROPERTIES LABELS device TIMEOUT 120)
 
 # Device emulation: the testbed lives in the test process, preloaded by umockdev-wrapper.
 foreach(suite UmockdevHid UmockdevUsb UmockdevAxivity)

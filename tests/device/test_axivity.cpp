@@ -153,7 +153,10 @@ TEST(AxivityKey, TheCwaReaderFindsTheKeyInAFileHeaderThatCarriesIt) {
 AxivityEmulatorOptions tourOptions() {
   AxivityEmulatorOptions o;
   o.truth = trueCalibration();
-  o.tour.hold_s = 1.6;
+  // Holds of 2.4 s: a pose needs 1.1 s of still lines (0.3 s window + 0.8 s hold), and a stall
+  // of the emulator or reader thread longer than 0.2 s (a loaded machine) breaks a still run;
+  // at 1.6 s one stall per hold lost the pose, and the test captured 2 poses at load 14.
+  o.tour.hold_s = 2.4;
   o.tour.move_s = 0.6;
   o.tour.motion_jitter_g = 0.02;
   o.pose_error_g = 0.001;  // 1.5 mg put the S standard error at 0.0020–0.0022, on the limit
@@ -178,15 +181,12 @@ TEST(AxivityEmulated, TwelvePoseSessionReachesGoodEnoughAndRestoresTheRate) {
   SessionOptions so;
   so.stillness.window_s = 0.3;
   so.stillness.hold_s = 0.8;
-  // The session's leave-one-out outlier test (issue 10's, being reworked) flags 2–3 of 12
-  // sound poses once each carries a realistic 1–3 mg model error: their residuals under the
-  // fit are ≤ 2.2 mg but the fits of the other 11 miss them by 20–47 mg (measured on this
-  // emulator, seeds 11). The poses are checked here against the full fit instead (below).
-  so.verdict.reject_outliers = false;
-  Session session(ax3.info().identity(), so);
+  Session session(ax3.info().identity(), so);  // the outlier test on, as in the app
   ASSERT_TRUE(ax3.start().ok());
   std::vector<Sample> buffer(512);
-  const auto deadline = std::chrono::steady_clock::now() + 50s;
+  // The tour takes 12 × 3 s; good enough comes at 9 to 12 poses. The deadline is for a loaded
+  // machine (its own ctest entry allows 120 s).
+  const auto deadline = std::chrono::steady_clock::now() + 90s;
   bool rate_set_while_streaming = false;
   while (std::chrono::steady_clock::now() < deadline) {
     const std::size_t n = ax3.read(buffer);
