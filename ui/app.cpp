@@ -387,23 +387,26 @@ void App::frame() {
   int fb_w = 0, fb_h = 0;
   glfwGetFramebufferSize(window_, &fb_w, &fb_h);
   glViewport(0, 0, fb_w, fb_h);
-  glClearColor(kWindowBackground[0], kWindowBackground[1], kWindowBackground[2], 1.0f);
+  // The panels' colour everywhere (one full clear is cheap), then the window's background in
+  // the gaps between panels only, then the 3D views as blits, then ImGui on top.
+  glClearColor(kPanelBackground[0], kPanelBackground[1], kPanelBackground[2], 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
-  // Panel backgrounds as scissored clears, then the 3D views as blits, then ImGui on top.
   const float sx = io.DisplayFramebufferScale.x, sy = io.DisplayFramebufferScale.y;
   auto toPixels = [&](const Rect& r, int& x, int& y, int& w, int& h) {
+    // From the edges, so that rectangles that touch in window units touch in pixels.
     x = static_cast<int>(r.x * sx);
-    w = static_cast<int>(r.w * sx);
-    h = static_cast<int>(r.h * sy);
-    y = fb_h - static_cast<int>(r.y * sy) - h;
+    w = static_cast<int>((r.x + r.w) * sx) - x;
+    y = fb_h - static_cast<int>((r.y + r.h) * sy);
+    h = fb_h - static_cast<int>(r.y * sy) - y;
   };
-  glEnable(GL_SCISSOR_TEST);
-  glClearColor(kPanelBackground[0], kPanelBackground[1], kPanelBackground[2], 1.0f);
   const Layout& l = state_.layout;
-  for (const Rect* r : {&l.device_panel, &l.capture_panel, &l.sphere_view, &l.device_view,
-                        &l.results_panel, &l.export_panel}) {
+  glEnable(GL_SCISSOR_TEST);
+  glClearColor(kWindowBackground[0], kWindowBackground[1], kWindowBackground[2], 1.0f);
+  for (const Rect& r : uncoveredRects({0, 0, io.DisplaySize.x, io.DisplaySize.y},
+                                      {l.device_panel, l.capture_panel, l.sphere_view,
+                                       l.device_view, l.results_panel, l.export_panel})) {
     int x, y, w, h;
-    toPixels(*r, x, y, w, h);
+    toPixels(r, x, y, w, h);
     glScissor(x, y, w, h);
     glClear(GL_COLOR_BUFFER_BIT);
   }

@@ -36,4 +36,39 @@ Layout computeLayout(float width, float height, float menu_height, float scale, 
   return l;
 }
 
+std::vector<Rect> uncoveredRects(const Rect& area, const std::vector<Rect>& rects) {
+  std::vector<float> xs = {area.x, area.x + area.w}, ys = {area.y, area.y + area.h};
+  for (const Rect& r : rects) {
+    xs.insert(xs.end(), {std::clamp(r.x, area.x, area.x + area.w),
+                         std::clamp(r.x + r.w, area.x, area.x + area.w)});
+    ys.insert(ys.end(), {std::clamp(r.y, area.y, area.y + area.h),
+                         std::clamp(r.y + r.h, area.y, area.y + area.h)});
+  }
+  for (std::vector<float>* v : {&xs, &ys}) {
+    std::sort(v->begin(), v->end());
+    v->erase(std::unique(v->begin(), v->end()), v->end());
+  }
+  auto covered = [&](float x, float y) {
+    return std::any_of(rects.begin(), rects.end(), [&](const Rect& r) {
+      return x > r.x && x < r.x + r.w && y > r.y && y < r.y + r.h;
+    });
+  };
+  std::vector<Rect> out;
+  for (std::size_t j = 0; j + 1 < ys.size(); ++j) {
+    bool open = false;  // extending the last rectangle of this row
+    for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
+      const float cx = 0.5f * (xs[i] + xs[i + 1]), cy = 0.5f * (ys[j] + ys[j + 1]);
+      if (covered(cx, cy)) {
+        open = false;
+      } else if (open) {
+        out.back().w = xs[i + 1] - out.back().x;
+      } else {
+        out.push_back({xs[i], ys[j], xs[i + 1] - xs[i], ys[j + 1] - ys[j]});
+        open = true;
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace icocal::ui

@@ -10,6 +10,7 @@
 #include "ui/colour_scale.hpp"
 #include "ui/embedded.hpp"
 #include "ui/geometry.hpp"
+#include "ui/layout.hpp"
 
 namespace icocal::ui {
 namespace {
@@ -143,6 +144,49 @@ TEST(ColourScale, EndsAtItsStopsAndPacksForImGui) {
   EXPECT_EQ(packColour({0, 0, 1}, 0.0f), 0x00ff0000u);
   EXPECT_NE(packColour(targetColour(TargetState::kCaptured)),
             packColour(targetColour(TargetState::kPending)));
+}
+
+double area(const Rect& r) {
+  return static_cast<double>(r.w) * r.h;
+}
+
+double overlap(const Rect& a, const Rect& b) {
+  const double w = std::min(a.x + a.w, b.x + b.w) - std::max(a.x, b.x);
+  const double h = std::min(a.y + a.h, b.y + b.h) - std::max(a.y, b.y);
+  return w > 0 && h > 0 ? w * h : 0.0;
+}
+
+TEST(UncoveredRects, AHoleInTheMiddleLeavesFourRectanglesAroundIt) {
+  const std::vector<Rect> gaps = uncoveredRects({0, 0, 100, 50}, {{20, 10, 60, 30}});
+  ASSERT_EQ(gaps.size(), 4u);  // the top row, left and right of the hole, the bottom row
+  double total = 0;
+  for (const Rect& g : gaps) {
+    total += area(g);
+    EXPECT_EQ(overlap(g, {20, 10, 60, 30}), 0.0);
+  }
+  EXPECT_DOUBLE_EQ(total, 100.0 * 50.0 - 60.0 * 30.0);
+  EXPECT_TRUE(uncoveredRects({0, 0, 10, 10}, {{-5, -5, 20, 20}}).empty());
+}
+
+TEST(UncoveredRects, TheGapsAndThePanelsTileTheWindowAtEachSize) {
+  // The frame paints only the gaps in the window's colour: a panel missed or a gap painted
+  // twice would show as a wrong background.
+  for (const auto& [w, h] :
+       {std::pair{1024.0f, 700.0f}, {1280.0f, 800.0f}, {1920.0f, 1080.0f}, {3840.0f, 2160.0f}}) {
+    const Layout l = computeLayout(w, h, 24.0f, w / 1280.0f, Settings{});
+    const std::vector<Rect> panels = {l.device_panel, l.capture_panel, l.sphere_view,
+                                      l.device_view,  l.results_panel, l.export_panel};
+    const std::vector<Rect> gaps = uncoveredRects({0, 0, w, h}, panels);
+    double total = 0;
+    for (const Rect& p : panels) total += area(p);
+    for (std::size_t i = 0; i < gaps.size(); ++i) {
+      total += area(gaps[i]);
+      for (const Rect& p : panels) EXPECT_EQ(overlap(gaps[i], p), 0.0) << w << "x" << h;
+      for (std::size_t j = i + 1; j < gaps.size(); ++j) EXPECT_EQ(overlap(gaps[i], gaps[j]), 0.0);
+    }
+    EXPECT_NEAR(total, static_cast<double>(w) * h, 1e-3 * w * h * 1e-3) << w << "x" << h;
+    EXPECT_LE(gaps.size(), 40u);  // strips of the edges' grid, not one per pixel row
+  }
 }
 
 }  // namespace
