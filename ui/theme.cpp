@@ -26,7 +26,7 @@ ImFont* largeFont() {
 void applyTheme(float scale) {
   ImGuiStyle& s = ImGui::GetStyle();
   ImGui::StyleColorsDark(&s);
-  s.WindowRounding = 0.0f;  // square: panel backgrounds are scissored clears
+  s.WindowRounding = 0.0f;  // square: panel backgrounds are the window's clear (ui/app.cpp)
   s.ChildRounding = 4.0f;
   s.FrameRounding = 4.0f;
   s.GrabRounding = 4.0f;

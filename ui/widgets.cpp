@@ -18,9 +18,9 @@ bool beginPanel(const char* title, const Rect& r, ImGuiWindowFlags extra) {
   g_panel_title = title;
   ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
   ImGui::SetNextWindowSize(ImVec2(r.w, r.h));
-  // No background of its own: the app clears each panel's rectangle in kPanelBackground
-  // before ImGui draws (a scissored clear costs nothing; a full-size blended quad on a
-  // software renderer costs milliseconds).
+  // No background of its own: the app clears the window in kPanelBackground and paints only
+  // the gaps between panels in the window's colour before ImGui draws (a full-size blended
+  // quad per panel on a software renderer costs milliseconds).
   ImGui::SetNextWindowBgAlpha(0.0f);
   return ImGui::Begin(title, nullptr,
                       ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
