@@ -176,7 +176,10 @@ void judgeAutocalibration(AutocalReport& report, const AutocalRunOptions& option
         v.qc_message =
             "recalibration attempted with all available data, but possibly not good enough";
     }
-    if (f.error_after_mg > f.error_before_mg) {
+    // The fit minimises a weighted, robust criterion, not GGIR's mean |‖a‖ − 1|, so on data
+    // that are already calibrated the figure can rise by a hair (1e-8 mg was seen): only a
+    // rise of more than 1 % or 0.01 mg is a calibration that made things worse.
+    if (f.error_after_mg > std::max(1.01 * f.error_before_mg, f.error_before_mg + 0.01)) {
       v.reasons.push_back("recalibration does not decrease the error (" +
                           mg(f.error_before_mg / 1000) + " → " + mg(f.error_after_mg / 1000) + ")");
       if (v.qc_message.empty())

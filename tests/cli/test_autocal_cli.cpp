@@ -468,5 +468,25 @@ TEST_F(AutocalCli, FitLearnsTemperatureFromGgirsWindows) {
   EXPECT_NE(r.err.find("no column 'nope'"), std::string::npos) << r.err;
 }
 
+// Autocal run again on its own calibrated output finds nothing to do, and says so: the error
+// after can exceed the error before by ~1e-5 mg there (the fit's criterion is not GGIR's
+// mean), which is not "recalibration does not decrease the error". Seed 4 is such a case.
+TEST_F(AutocalCli, AlreadyCalibratedDataPassWithoutADoesNotDecreaseFailure) {
+  simulate("s4.cwa", "--days 1 --rate 12.5 --seed 4");
+  ASSERT_EQ(icocal("autocal --input " + path("s4.cwa") + " --out " + path("s4.icocal.json")).status,
+            0);
+  ASSERT_EQ(icocal("convert -q --input " + path("s4.cwa") + " --output " + path("c4.csv") +
+                   " --cal " + path("s4.icocal.json"))
+                .status,
+            0);
+  const auto r = icocal("autocal --json --input " + path("c4.csv"));
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_TRUE(j["verdict"]["good_enough"].get<bool>()) << r.out;
+  EXPECT_EQ(j["verdict"]["qc_message"], "recalibration done, no problems detected");
+  EXPECT_NEAR(j["error_after_mg"].get<double>(), j["error_before_mg"].get<double>(), 0.01);
+  EXPECT_LT(j["error_before_mg"].get<double>(), 2.0);  // it was calibrated
+}
+
 }  // namespace
 }  // namespace icocal
