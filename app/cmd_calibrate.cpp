@@ -13,6 +13,7 @@
 #include "core/files/export.hpp"
 #include "core/files/fit_json.hpp"
 #include "core/files/recording.hpp"
+#include "core/files/recording_base.hpp"
 #include "core/model/fit.hpp"
 
 namespace icocal::cli {
@@ -37,6 +38,7 @@ struct CalibrateArgs {
   bool json = false;
   std::string out;
   std::string in_use;  ///< --cal FILE|auto: the calibration in use, checked on the same poses
+  std::string prior;   ///< a free-living result or recording whose still bouts join the fit
   VerdictArgs verdict;
 };
 
@@ -88,7 +90,7 @@ void printInUse(const InUseCheck& check, const FitResult* fit) {
 
 void printReport(const CalibrateArgs& args, const RecordingReader& reader, const InputUnits& units,
                  const std::string& units_note, const StillWindows& found, std::size_t malformed,
-                 const FitResult* fit, const std::string& error) {
+                 const RecordingOutcome* prior, const FitResult* fit, const std::string& error) {
   const double span = found.t_last - found.t_first;
   std::printf("Recording %s: %s\n", args.input.c_str(), reader.describe().c_str());
   std::printf("  %zu samples over %.1f s", reader.samplesRead(), span);
@@ -105,6 +107,18 @@ void printReport(const CalibrateArgs& args, const RecordingReader& reader, const
       static_cast<unsigned long long>(r.saturated), static_cast<unsigned long long>(r.gaps));
   for (const MalformedRow& row : reader.malformedRows())
     std::printf("    line %zu: %s\n", row.line, row.reason.c_str());
+  if (prior) {
+    std::printf("\nPrior (free-living) %s\n  %s\n", args.prior.c_str(), prior->summary.c_str());
+    if (prior->base.has_temperature) {
+      const Vec3& k = prior->base.k_g_per_c;
+      std::printf(
+          "  its temperature term K = (%.4f, %.4f, %.4f) mg/°C at T0 = %.2f °C moves the "
+          "bouts and the desk poses with a temperature to T0\n",
+          1000 * k.x(), 1000 * k.y(), 1000 * k.z(), prior->base.reference_c);
+    }
+    for (const std::string& w : prior->warnings)
+      std::printf("  note: on its own the free-living fit did not pass: %s\n", w.c_str());
+  }
   std::printf("\nStill windows (each axis SD < %.1f mg over %.2f s, held ≥ %.1f s): %zu\n",
               args.max_sd_mg, args.window_s, args.hold_s, found.windows.size());
   std::printf(
@@ -124,8 +138,16 @@ void printReport(const CalibrateArgs& args, const RecordingReader& reader, const
   }
   const Params p = fit->calibration.toParams();
   const Params& se = fit->standard_errors;
-  std::printf("\nCalibration A = S (V + O), %s fit of %zu poses (%d iterations)\n",
-              std::string(toString(fit->method)).c_str(), fit->observations, fit->iterations);
+  if (prior) {
+    std::printf(
+        "\nCalibration A = S (V + O), %s fit of %zu still bouts of the prior and %zu desk "
+        "poses (%d iterations)\n",
+        std::string(toString(fit->method)).c_str(), prior->base.bouts.size(), found.windows.size(),
+        fit->iterations);
+  } else {
+    std::printf("\nCalibration A = S (V + O), %s fit of %zu poses (%d iterations)\n",
+                std::string(toString(fit->method)).c_str(), fit->observations, fit->iterations);
+  }
   for (int i = 0; i < 6; ++i) {
     if (fit->held[i])
       std::printf("  %-3s = %10.6f   held (not calibrated)\n", kParameterNames[i], p(i));
@@ -171,6 +193,16 @@ int runCalibrate(const CalibrateArgs& args) {
     std::fprintf(stderr, "icocal calibrate: --time-unit takes s, ms, us or ns, not '%s'\n",
                  args.time_unit.c_str());
     return 2;
+  }
+  std::optional<RecordingOutcome> prior;
+  if (!args.prior.empty()) {
+    auto read = readRecordingBase(args.prior);
+    if (!read) {
+      std::fprintf(stderr, "icocal calibrate: --prior %s: %s\n", args.prior.c_str(),
+                   read.error().message.c_str());
+      return 1;
+    }
+    prior = std::move(*read);
   }
   ReaderOptions read_options;
   read_options.rate_hz = args.rate_hz;
@@ -222,6 +254,15 @@ int runCalibrate(const CalibrateArgs& args) {
     from_file = true;
   }
   if (from_file) units_note = " (units from the file)";
+  if (prior && !prior->serial.empty() && !reader->info().serial.empty() &&
+      prior->serial != reader->info().serial) {
+    std::fprintf(stderr,
+                 "icocal calibrate: --prior %s is from device %s, %s from device %s: a "
+                 "calibration belongs to one device; give the prior of this device\n",
+                 args.prior.c_str(), prior->serial.c_str(), args.input.c_str(),
+                 reader->info().serial.c_str());
+    return 2;
+  }
   StillnessOptions still;
   still.hold_s = args.hold_s;
   still.window_s = args.window_s;
@@ -241,7 +282,11 @@ int runCalibrate(const CalibrateArgs& args) {
     std::fprintf(stderr, "icocal calibrate: %s\n", gravity.error().message.c_str());
     return 2;
   }
-  auto fit = fitCalibration(found.windows, fit_options);
+  // With a prior, its bouts come first (the order of the fit's residuals), then the desk poses.
+  const std::vector<Observation> fitted =
+      prior ? combinedObservations(prior->base, found.windows) : found.windows;
+  const std::size_t bouts = prior ? prior->base.bouts.size() : 0;
+  auto fit = fitCalibration(fitted, fit_options);
   std::string error = fit ? std::string() : fit.error().message;
   // Still poses read about 1 g. Far from it, the units are wrong, not the sensor.
   double mean_norm = 0.0;
@@ -261,11 +306,14 @@ int runCalibrate(const CalibrateArgs& args) {
   const FitResult* result = fit ? &fit.value() : nullptr;
   PosesVerdict verdict;
   if (result) {
-    verdict = judgePoses(found.windows, *result, 1000.0 * std::sqrt(result->mse_after_g2),
-                         fit_options, VerdictThresholds{});
+    VerdictThresholds thresholds;
+    // The prior's temperature term moves every pose to its T0: no drift left to warn of.
+    if (prior && prior->base.has_temperature) thresholds.max_temperature_span_c = INFINITY;
+    verdict = judgePoses(fitted, *result, 1000.0 * std::sqrt(result->mse_after_g2), fit_options,
+                         thresholds, bouts);
   } else {
     verdict.verdict.reasons.push_back(error);
-    verdict.temperature_span_c = temperatureSpan(found.windows);
+    verdict.temperature_span_c = temperatureSpan(fitted);
   }
 
   if (in_use) measureInUse(*in_use, found.windows);
@@ -300,9 +348,25 @@ int runCalibrate(const CalibrateArgs& args) {
           {{"t_start", o.t_start}, {"t_end", o.t_end}, {"n", o.samples}, {"mean", toJson(o.mean)}});
     }
     j["still_windows"] = list;
+    if (prior) {
+      const RecordingBase& b = prior->base;
+      nlohmann::json top_up = nlohmann::json::array();
+      for (int k : b.top_up_targets) top_up.push_back(k + 1);
+      j["prior"] = {{"input", args.prior},
+                    {"bouts", b.bouts.size()},
+                    {"hours", b.hours},
+                    {"d_efficiency", b.d_efficiency},
+                    {"suggested_targets", top_up},
+                    {"temperature_coefficients",
+                     b.has_temperature ? toJson(b.k_g_per_c) : nlohmann::json(nullptr)},
+                    {"reference_temperature_c",
+                     b.has_temperature ? nlohmann::json(b.reference_c) : nlohmann::json(nullptr)},
+                    {"warnings", prior->warnings}};
+    }
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    printReport(args, *reader, units, units_note, found, malformed, result, error);
+    printReport(args, *reader, units, units_note, found, malformed, prior ? &*prior : nullptr,
+                result, error);
     if (result && !hint.empty()) std::printf("\nwarning: %s\n", hint.c_str());
     if (result) printVerdict(*result, verdict, *gravity);
     if (in_use) printInUse(*in_use, result);
@@ -314,13 +378,16 @@ int runCalibrate(const CalibrateArgs& args) {
   if (!args.out.empty()) {
     SensorIdentity sensor;
     sensor.name = "recording " + args.input;
+    sensor.serial = reader->info().serial;
     sensor.transport = "replay";
     sensor.units = "input units";
     sensor.input = units;
     const double span = found.t_last - found.t_first;
     sensor.rate_hz =
         span > 0 && found.accepted > 1 ? static_cast<double>(found.accepted - 1) / span : 0.0;
-    auto file = makeCalibrationFile(sensor, *result, found.windows);
+    auto file =
+        prior ? makeCombinedCalibrationFile(sensor, *result, prior->base, found.windows, args.input)
+              : makeCalibrationFile(sensor, *result, found.windows);
     if (file) file->gravity = *gravity;
     if (!file) {
       std::fprintf(stderr, "icocal calibrate: %s\n", file.error().message.c_str());
@@ -366,6 +433,9 @@ void addCalibrateCommand(CLI::App& cli, Run& run) {
   cmd->add_option("--cal,-c", args->in_use,
                   "The calibration in use (*.icocal.json, or 'auto': the _icocal key in a .cwa "
                   "header): its error on the same poses is shown beside the new fit's");
+  cmd->add_option("--prior", args->prior,
+                  "A free-living result (icocal autocal --out) or recording of the same device: "
+                  "its still bouts join the desk poses in one fit");
   addVerdictOptions(cmd, args->verdict);
   cmd->callback([&run, args] { run = [args] { return runCalibrate(*args); }; });
 }

@@ -35,6 +35,7 @@ add_library(icocal_core STATIC
   files/geneactiv_reader.cpp
   files/axivity_key.cpp
   files/autocal_run.cpp
+  files/recording_base.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icocal_core

@@ -7,6 +7,7 @@
 
 #include "core/files/calibration_file.hpp"
 #include "core/files/export.hpp"
+#include "core/files/recording_base.hpp"
 #include "core/files/report.hpp"
 
 namespace icocal::ui {
@@ -38,27 +39,13 @@ Result<CalibrationFile> sessionCalibrationFile(Session& session) {
     return Error{"nothing to save yet: " + (s.no_fit_reason.empty()
                                                 ? std::string("capture at least 9 poses")
                                                 : s.no_fit_reason)};
-  // Started from a recording: its bouts were fitted at the reference temperature; the file
-  // keeps them as read, with the recording's temperature term, which gives the same residuals.
+  // Started from a recording: the file keeps its bouts as read, with its temperature term.
   const auto& recording = session.recording();
-  std::vector<Observation> observations = session.fittedObservations();
-  if (recording && recording->has_temperature) {
-    for (std::size_t i = 0; i < recording->bouts.size(); ++i) {
-      Observation& o = observations[i];
-      if (std::isfinite(o.temperature))
-        o.mean -= recording->k_g_per_c * (o.temperature - recording->reference_c);
-    }
-  }
-  auto file = makeCalibrationFile(session.device(), *s.fit, observations);
+  auto file = recording
+                  ? makeCombinedCalibrationFile(session.device(), *s.fit, *recording,
+                                                session.observations(), session.device().serial)
+                  : makeCalibrationFile(session.device(), *s.fit, session.observations());
   if (!file) return Error{"cannot save: " + file.error().message};
-  if (recording) {
-    file->sources.push_back(
-        {"free-living", recording->label, recording->bouts.size(), recording->hours});
-    file->sources.push_back({"desk", session.device().serial, session.observations().size(), 0.0});
-    if (recording->has_temperature)
-      file->temperature = TemperatureTerm{recording->k_g_per_c, recording->reference_c,
-                                          recording->k_stderr_g_per_c};
-  }
   return file;
 }
 

@@ -1,7 +1,7 @@
 // "Start from a recording": the free-living calibration of a wearable's own recording
-// (core/files/autocal_run.hpp) runs beside the UI thread, with its progress and a cancel, and
-// becomes the session's RecordingBase: the recording's still bouts, which join every fit, and
-// the desk targets they leave for the person to take. An autocal result (`icocal autocal
+// (core/files/recording_base.hpp) runs beside the UI thread, with its progress and a cancel,
+// and becomes the session's RecordingBase: the recording's still bouts, which join every fit,
+// and the desk targets they leave for the person to take. An autocal result (`icocal autocal
 // --out`, an .icocal.json file) starts the same way without reading the recording again.
 #pragma once
 
@@ -12,25 +12,10 @@
 #include <thread>
 #include <vector>
 
-#include "core/capture/session.hpp"
-#include "core/files/autocal_run.hpp"
-#include "core/files/calibration_file.hpp"
+#include "core/files/recording_base.hpp"
 #include "core/model/result.hpp"
 
 namespace icocal::ui {
-
-/// What a recording gave: the session's base and what to tell the person.
-struct RecordingOutcome {
-  RecordingBase base;
-  std::string summary;  ///< "knee.cwa: 212 still bouts over 71.2 h, D-efficiency 83 %"
-  std::vector<std::string> warnings;  ///< the free-living verdict's reasons when it failed
-};
-
-/// The base from a finished autocal report; an error when it has no fit.
-Result<RecordingOutcome> outcomeFromReport(const AutocalReport& report);
-/// The base from an autocal result file; an error when it is not one.
-Result<RecordingOutcome> outcomeFromCalibrationFile(const CalibrationFile& file,
-                                                    const std::string& path);
 
 /// One recording at a time, read on a worker thread.
 class RecordingStart {

@@ -286,6 +286,15 @@ std::vector<Observation> Session::fittedObservations() const {
   std::vector<Observation> all;
   if (recording_) all = recording_->bouts;
   all.insert(all.end(), observations_.begin(), observations_.end());
+  // The bouts are at the recording's reference temperature T0; so are the desk poses that
+  // carry a temperature, through the same term: v + K (T − T0).
+  if (recording_ && recording_->has_temperature) {
+    for (std::size_t i = recording_->bouts.size(); i < all.size(); ++i) {
+      Observation& o = all[i];
+      if (std::isfinite(o.temperature))
+        o.mean += recording_->k_g_per_c * (o.temperature - recording_->reference_c);
+    }
+  }
   return all;
 }
 
@@ -460,8 +469,11 @@ void Session::judge() {
     return;
   }
   const std::size_t bouts = recording_ ? recording_->bouts.size() : 0;
+  VerdictThresholds thresholds = options_.verdict;
+  // The recording's temperature term moves every pose to its T0: no drift left to warn of.
+  if (recording_ && recording_->has_temperature) thresholds.max_temperature_span_c = INFINITY;
   PosesVerdict pv = judgePoses(recording_ ? fittedObservations() : observations_, *s.fit,
-                               s.residual_rms_mg, options_.fit, options_.verdict, bouts);
+                               s.residual_rms_mg, options_.fit, thresholds, bouts);
   s.outlier_test = pv.outliers;
   for (std::size_t i = 0; i < s.poses.size() && bouts + i < pv.outliers.poses.size(); ++i) {
     const PoseCheck& c = pv.outliers.poses[bouts + i];

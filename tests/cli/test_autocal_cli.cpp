@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/capture/simulator.hpp"
 #include "tests/support/cli_test.hpp"
 
 namespace icocal {
@@ -466,6 +467,120 @@ TEST_F(AutocalCli, FitLearnsTemperatureFromGgirsWindows) {
   r = icocal("fit --input " + table + " --columns meanx,meany,nope");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("no column 'nope'"), std::string::npos) << r.err;
+}
+
+// Issue 13: `calibrate --prior`: a free-living recording's still bouts and a desk recording of
+// the same device in one fit, each observation with its own noise. The desk CSV is a
+// simulated ADXL345 tour (counts of 1/256 g, 4 mg noise, 3° tilt errors) of the device whose
+// truth `simulate --truth` wrote, at 23 °C, where its offset is O + K (23 − 26 °C).
+TEST_F(AutocalCli, CalibrateWithAPriorFitsTheRecordingsBoutsAndTheDeskPosesTogether) {
+  simulate("wrist.cwa", "--days 1 --rate 12.5 --seed 6 --truth " + path("truth.json"));
+  const Json truth = Json::parse(slurp(path("truth.json")));
+  Calibration c;
+  Vec3 k_true, o_true;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) c.S(i, j) = truth["S"][i][j].get<double>();
+    o_true(i) = truth["O"][i].get<double>();
+    k_true(i) = truth["temperature_coefficients"][i].get<double>();
+  }
+  const double desk_c = 23.0, truth_c = truth["reference_temperature_c"].get<double>();
+  c.O = o_true + k_true * (desk_c - truth_c);
+  auto writeDesk = [&](const std::string& name, const std::string& header) {
+    SimulatedSensor sensor = SimulatedSensor::adxl345(3);
+    sensor.truth = c;
+    sensor.temperature_c = static_cast<float>(desk_c);
+    TourOptions tour_options;
+    tour_options.hold_s = 3.0;
+    tour_options.move_s = 1.5;
+    tour_options.seed = 3;
+    SimulatedTour tour(sensor, tour_options);
+    std::ofstream out(path(name));
+    out << header << "t,x,y,z,temperature\n";
+    Sample s;
+    while (tour.next(s))
+      out << s.t << ',' << s.axes[0] << ',' << s.axes[1] << ',' << s.axes[2] << ',' << desk_c
+          << '\n';
+  };
+  writeDesk("desk.csv", "");
+
+  const auto desk_alone = icocal("calibrate --json --scale 256 --input " + path("desk.csv"));
+  ASSERT_EQ(desk_alone.status, 0) << desk_alone.out << desk_alone.err;
+  const Json alone = Json::parse(desk_alone.out);
+  const auto r = icocal("calibrate --json --scale 256 --input " + path("desk.csv") + " --prior " +
+                        path("wrist.cwa") + " --out " + path("both.icocal.json"));
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const Json j = Json::parse(r.out);
+  ASSERT_TRUE(j.contains("prior")) << r.out;
+  const std::size_t bouts = j["prior"]["bouts"].get<std::size_t>();
+  EXPECT_GT(bouts, 20u);
+  EXPECT_EQ(j["observations"].get<std::size_t>(), bouts + j["windows"].get<std::size_t>());
+  ASSERT_TRUE(j["prior"]["temperature_coefficients"].is_array()) << r.out;
+  const double t0 = j["prior"]["reference_temperature_c"].get<double>();
+  // The truth at the prior's T0, within 3 standard errors (O also carries K's error × ΔT).
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t diag = i == 0 ? 0 : i == 1 ? 3 : 5;
+    const double se_s = j["stderr"][diag].get<double>();
+    EXPECT_NEAR(j["S"][i][i].get<double>(), c.S(i, i), 3 * se_s) << i;
+    const double o_at_t0 = o_true(i) + k_true(i) * (t0 - truth_c);
+    const double se_o =
+        std::hypot(j["stderr"][std::size_t(6 + i)].get<double>(), 0.0002 * std::abs(desk_c - t0));
+    EXPECT_NEAR(j["O"][i].get<double>(), o_at_t0, 3 * se_o) << i;
+    // The bouts add information: every standard error is below the desk's alone.
+    EXPECT_LT(se_s, alone["stderr"][diag].get<double>()) << i;
+    EXPECT_LT(j["stderr"][std::size_t(6 + i)].get<double>(),
+              alone["stderr"][std::size_t(6 + i)].get<double>())
+        << i;
+  }
+  // The desk (23 °C) and the bouts (20–32 °C) span more than 2 °C, but the prior's temperature
+  // term moves them all to T0: no warning that the model has none.
+  for (const Json& reason : j["verdict"]["reasons"])
+    EXPECT_EQ(reason.get<std::string>().find("temperature changed"), std::string::npos) << reason;
+  EXPECT_GT(j["temperature_span_c"].get<double>(), 2.0);
+  // Outliers are named among the desk poses only, numbered from 1.
+  for (const Json& k : j["verdict"]["outliers"])
+    EXPECT_LE(k.get<std::size_t>(), j["windows"].get<std::size_t>());
+
+  // The file records both sources and the recording's temperature term; info shows them.
+  const Json file = Json::parse(slurp(path("both.icocal.json")));
+  ASSERT_EQ(file["sources"].size(), 2u) << file.dump(1);
+  EXPECT_EQ(file["sources"][0]["kind"], "free-living");
+  EXPECT_EQ(file["sources"][0]["observations"].get<std::size_t>(), bouts);
+  EXPECT_EQ(file["sources"][1]["kind"], "desk");
+  EXPECT_EQ(file["sources"][1]["observations"], j["windows"]);
+  EXPECT_TRUE(file.contains("temperature")) << file.dump(1);
+  const auto info = icocal("info " + path("both.icocal.json"));
+  EXPECT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.out.find("free-living"), std::string::npos) << info.out;
+
+  // The prior as an autocal result file: the same calibration, within its standard errors.
+  ASSERT_EQ(
+      icocal("autocal --input " + path("wrist.cwa") + " --out " + path("fl.icocal.json")).status,
+      0);
+  const auto from_file = icocal("calibrate --json --scale 256 --input " + path("desk.csv") +
+                                " --prior " + path("fl.icocal.json"));
+  ASSERT_EQ(from_file.status, 0) << from_file.out << from_file.err;
+  const Json jf = Json::parse(from_file.out);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(jf["O"][i].get<double>(), j["O"][i].get<double>(),
+                2 * j["stderr"][std::size_t(6 + i)].get<double>())
+        << i;
+
+  // A desk recording of another device is refused, and says why.
+  writeDesk("other.csv", "# serial: another-device\n");
+  const auto other = icocal("calibrate --scale 256 --input " + path("other.csv") + " --prior " +
+                            path("wrist.cwa"));
+  EXPECT_EQ(other.status, 2);
+  EXPECT_NE(other.err.find("belongs to one device"), std::string::npos) << other.err;
+  // A prior that already holds desk poses (they would count twice), and one that does not
+  // exist: refused with the reason.
+  const auto combined = icocal("calibrate --scale 256 --input " + path("desk.csv") + " --prior " +
+                               path("both.icocal.json"));
+  EXPECT_EQ(combined.status, 1);
+  EXPECT_NE(combined.err.find("counts twice"), std::string::npos) << combined.err;
+  const auto missing = icocal("calibrate --scale 256 --input " + path("desk.csv") + " --prior " +
+                              path("nothing.icocal.json"));
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.err.find("--prior"), std::string::npos) << missing.err;
 }
 
 // Autocal run again on its own calibrated output finds nothing to do, and says so: the error
