@@ -558,6 +558,20 @@ void Gt3xReader::decodeActivity(std::uint8_t type, std::uint32_t ts, const unsig
   const std::size_t first = out.size();
   out.resize(first + count);
   Sample* s = out.data() + first;
+  // Sample i from counts in the record's axes: the swap of swap_axes_160_, g, flags.
+  auto emit = [&](std::size_t i, int xs, int ys, int zs, bool saturated) {
+    if (swap_axes_160_) {
+      const int x_true = ys, y_true = -xs;
+      xs = x_true;
+      ys = y_true;
+    }
+    Sample& o = s[i];
+    o.t = t0 + double(i) * spacing;
+    o.axes = {xs * inv, ys * inv, zs * inv};
+    o.temperature = NAN;
+    o.flags = 0;
+    if (saturated) o.flags |= kSampleSaturated;
+  };
   if (type == kActivity) {
     for (std::size_t i = 0; i < count; ++i) {
       int v[3];
@@ -569,38 +583,18 @@ void Gt3xReader::decodeActivity(std::uint8_t type, std::uint32_t ts, const unsig
                                     : (unsigned(q[0] & 0x0F) << 8) | q[1];
         v[j] = signExtend12(raw);
       }
-      // Y, X, Z order.
-      int xs = v[1], ys = v[0], zs = v[2];
-      if (swap_axes_160_) {
-        const int x_true = ys, y_true = -xs;
-        xs = x_true;
-        ys = y_true;
-      }
-      Sample& o = s[i];
-      o.t = t0 + double(i) * spacing;
-      o.axes = {xs * inv, ys * inv, zs * inv};
-      o.temperature = NAN;
-      o.flags = 0;
-      for (int j = 0; j < 3; ++j)
-        if (v[j] == 2047 || v[j] == -2048) o.flags |= kSampleSaturated;
+      bool saturated = false;
+      for (int j = 0; j < 3; ++j) saturated |= v[j] == 2047 || v[j] == -2048;
+      emit(i, v[1], v[0], v[2], saturated);  // stored Y, X, Z
     }
   } else {
     for (std::size_t i = 0; i < count; ++i) {
       const unsigned char* q = p + 6 * i;
-      int xs = std::int16_t(u16(q)), ys = std::int16_t(u16(q + 2)), zs = std::int16_t(u16(q + 4));
-      if (swap_axes_160_) {
-        const int x_true = ys, y_true = -xs;
-        xs = x_true;
-        ys = y_true;
-      }
-      Sample& o = s[i];
-      o.t = t0 + double(i) * spacing;
-      o.axes = {xs * inv, ys * inv, zs * inv};
-      o.temperature = NAN;
-      o.flags = 0;
-      if (std::abs(xs) >= range_counts || std::abs(ys) >= range_counts ||
-          std::abs(zs) >= range_counts)
-        o.flags |= kSampleSaturated;
+      const int xs = std::int16_t(u16(q)), ys = std::int16_t(u16(q + 2)),
+                zs = std::int16_t(u16(q + 4));
+      emit(i, xs, ys, zs,
+           std::abs(xs) >= range_counts || std::abs(ys) >= range_counts ||
+               std::abs(zs) >= range_counts);
     }
   }
   s[0].flags |= flags0;

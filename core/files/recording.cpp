@@ -205,6 +205,34 @@ std::string decimalCommaMessage(const std::string& where, const char* f, const c
          "separator (e.g. a spreadsheet set to an English locale), or replace the commas";
 }
 
+/// The time column's values (finite ones) in the first `rows` data rows of [p, end): what the
+/// time unit and the Unix-time test are decided from before the rows are read.
+std::vector<double> leadingTimes(const char* p, const char* end, const RecordingLayout& lay,
+                                 std::size_t rows) {
+  std::vector<double> times;
+  for (std::size_t seen = 0; p < end && seen < rows;) {
+    const char* nl = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
+    const char* line_end = nl ? nl : end;
+    const char* q = skipBlanks(p, line_end);
+    if (q < line_end && *q != '#') {
+      ++seen;
+      FieldCursor cursor(q, line_end, lay.delimiter);
+      const char *f = nullptr, *l = nullptr;
+      bool got = false;
+      for (int i = 0; i <= lay.time_column; ++i) got = cursor.next(f, l);
+      if (got) {
+        l = trimBlanksBack(f, l);
+        if (l > f && l[-1] == '\r') --l;
+        double v;
+        if (parseDouble(f, l, v) && std::isfinite(v)) times.push_back(v);
+      }
+    }
+    if (!nl) break;
+    p = nl + 1;
+  }
+  return times;
+}
+
 }  // namespace
 
 std::string RecordingLayout::describe() const {
@@ -474,30 +502,8 @@ Status CsvReader::decideTime(const ReaderOptions& options, const std::string& wh
     return Ok{};
   }
   // From the values: the first data rows in the buffer (never more than it holds).
-  std::vector<double> times;
-  {
-    const char* p = buffer_.get() + begin_;
-    const char* end = buffer_.get() + end_;
-    while (p < end && times.size() < 257) {
-      const char* nl = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
-      const char* line_end = nl ? nl : end;
-      const char* q = skipBlanks(p, line_end);
-      if (q < line_end && *q != '#') {
-        FieldCursor cursor(q, line_end, lay.delimiter);
-        const char *f = nullptr, *l = nullptr;
-        bool got = false;
-        for (int i = 0; i <= lay.time_column; ++i) got = cursor.next(f, l);
-        if (got) {
-          l = trimBlanksBack(f, l);
-          if (l > f && l[-1] == '\r') --l;
-          double v;
-          if (parseDouble(f, l, v) && std::isfinite(v)) times.push_back(v);
-        }
-      }
-      if (!nl) break;
-      p = nl + 1;
-    }
-  }
+  const std::vector<double> times =
+      leadingTimes(buffer_.get() + begin_, buffer_.get() + end_, lay, 257);
   (void)where;
   TimeUnit unit = TimeUnit::kSeconds;
   std::string why;
@@ -714,25 +720,9 @@ Result<std::unique_ptr<CsvReader>> CsvReader::open(const std::string& path,
   r.info_.has_temperature = lay.temperature_column >= 0;
   // From 1973 on (10⁸ s), a time column is Unix time (UTC): `inspect` shows dates.
   if (lay.time_column >= 0) {
-    const char* p = r.buffer_.get() + r.begin_;
-    const char* end = r.buffer_.get() + r.end_;
-    while (p < end) {
-      const char* nl = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
-      const char* line_end = nl ? nl : end;
-      const char* q = skipBlanks(p, line_end);
-      if (q < line_end && *q != '#') {
-        FieldCursor cursor(q, line_end, lay.delimiter);
-        const char *f = nullptr, *l = nullptr;
-        bool got = false;
-        for (int i = 0; i <= lay.time_column; ++i) got = cursor.next(f, l);
-        double v;
-        if (got && parseDouble(f, trimBlanksBack(f, l), v))
-          r.info_.unix_time = v * lay.time_scale >= 1e8;
-        break;
-      }
-      if (!nl) break;
-      p = nl + 1;
-    }
+    const std::vector<double> t0 =
+        leadingTimes(r.buffer_.get() + r.begin_, r.buffer_.get() + r.end_, lay, 1);
+    if (!t0.empty()) r.info_.unix_time = t0.front() * lay.time_scale >= 1e8;
   }
   r.info_.description = lay.describe();
   r.counts_.bytes_read = r.bytes_consumed_;

@@ -3,7 +3,6 @@
 // message; every sample is finite with a temperature; times rise within a segment; counts and
 // progress are consistent. Seeds (tests/fuzz/seeds/cwa): the header and first blocks of the
 // shared AX3/AX6 sample files, and a truncated tail.
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -14,20 +13,14 @@
 #include <vector>
 
 #include "core/files/cwa_reader.hpp"
+#include "tests/fuzz/memory_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const int fd = ::memfd_create("fuzz_cwa", MFD_CLOEXEC);
-  if (fd < 0) std::abort();
-  std::size_t done = 0;
-  while (done < size) {
-    const ssize_t n = ::write(fd, data + done, size - done);
-    if (n <= 0) std::abort();
-    done += std::size_t(n);
-  }
+  const int fd = icocal::fuzz::memoryFile("fuzz_cwa", data, size);
   for (const bool gyro : {false, true}) {
     icocal::ReaderOptions options;
     options.keep_gyroscope = gyro;
-    auto reader = icocal::CwaReader::open("/proc/self/fd/" + std::to_string(fd), options);
+    auto reader = icocal::CwaReader::open(icocal::fuzz::pathOf(fd), options);
     if (!reader.ok()) {
       if (reader.error().message.empty()) std::abort();
       continue;

@@ -3,7 +3,6 @@
 // Inputs whose first byte is 0x01 are instead (the rest of them) spliced, as damaged middle lines,
 // between the intact captures of a real journal: every intact line must then be read, each damaged
 // one counted, and reopening must keep the original file and recover exactly those poses.
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -16,23 +15,13 @@
 
 #include "core/capture/journal.hpp"
 #include "core/capture/session.hpp"
+#include "tests/fuzz/memory_file.hpp"
 
 namespace {
 
-int memfdWith(const std::string& text) {
-  const int fd = ::memfd_create("fuzz_journal", MFD_CLOEXEC);
-  if (fd < 0) std::abort();
-  for (std::size_t done = 0; done < text.size();) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n <= 0) std::abort();
-    done += static_cast<std::size_t>(n);
-  }
-  return fd;
-}
-
 void readAnything(const std::string& text) {
-  const int fd = memfdWith(text);
-  const std::string path = "/proc/self/fd/" + std::to_string(fd);
+  const int fd = icocal::fuzz::memoryFile("fuzz_journal", text.data(), text.size());
+  const std::string path = icocal::fuzz::pathOf(fd);
   const auto contents = icocal::Journal::read(path);
   if (!contents) {
     if (contents.error().message.empty()) std::abort();

@@ -1,7 +1,6 @@
 // libFuzzer target for RecordingReader: arbitrary bytes as a recording file (in a memfd).
 // Invariants: never a crash or sanitizer report; every sample returned is finite; counts and
 // progress are consistent; a refusal has a message.
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include <cstddef>
@@ -10,18 +9,12 @@
 #include <string>
 
 #include "core/files/recording.hpp"
+#include "tests/fuzz/memory_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const int fd = ::memfd_create("fuzz_recording", MFD_CLOEXEC);
-  if (fd < 0) std::abort();
-  std::size_t done = 0;
-  while (done < size) {
-    const ssize_t n = ::write(fd, data + done, size - done);
-    if (n <= 0) std::abort();
-    done += std::size_t(n);
-  }
+  const int fd = icocal::fuzz::memoryFile("fuzz_recording", data, size);
   {
-    auto reader = icocal::RecordingReader::open("/proc/self/fd/" + std::to_string(fd));
+    auto reader = icocal::RecordingReader::open(icocal::fuzz::pathOf(fd));
     if (!reader.ok()) {
       if (reader.error().message.empty()) std::abort();
     } else {
