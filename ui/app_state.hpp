@@ -150,6 +150,7 @@ struct AppState {
   SensorIdentity device_identity;
   DeviceStatusView device;
   std::vector<SourceChoice> sources;
+  std::uint64_t sources_revision = 0;  ///< changes each time the list is refreshed
   /// Why the last Connect failed, in plain words, with what can be opened now ("" when none).
   std::string connect_error;
   DeviceWriteView device_write;

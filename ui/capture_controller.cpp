@@ -341,13 +341,20 @@ void CaptureController::refreshSources(AppState& state) {
 bool CaptureController::poll(AppState& state) {
   bool changed = false;
   const auto now = std::chrono::steady_clock::now();
-  if (now - last_enumeration_ >= std::chrono::seconds(2) && !options_.demo_tour) {
+  // The list is refreshed every 2 s beside the UI thread (listing opens the devices' ports);
+  // not while a Write to device runs, which needs the device's port.
+  if (!options_.demo_tour && !device_write_.valid()) {
     std::vector<std::string> before;
     for (const SourceChoice& c : state.sources) before.push_back(c.spec + c.note);
-    refreshSources(state);
-    std::vector<std::string> after;
-    for (const SourceChoice& c : state.sources) after.push_back(c.spec + c.note);
-    changed = before != after;
+    if (link_.collectListing(state)) {
+      std::vector<std::string> after;
+      for (const SourceChoice& c : state.sources) after.push_back(c.spec + c.note);
+      changed = before != after;
+    }
+    if (now - last_enumeration_ >= std::chrono::seconds(2)) {
+      link_.startListing();
+      last_enumeration_ = now;
+    }
   }
   if (link_.statusChanged()) changed = true;
   if (!state.notice.empty() && state.time_s > state.notice_until_s) changed = true;
@@ -665,6 +672,7 @@ void CaptureController::writeToDevice(const Request& r, AppState& state) {
     return;
   }
 #ifdef ICOCAL_UI_WITH_DEVICES
+  link_.waitForListing();  // it may have the port open
   link_.disconnect(state);
   device_write_spec_ = spec;
   const Calibration calibration = file->calibration();

@@ -21,6 +21,7 @@ SourceLink::~SourceLink() {
 
 Status SourceLink::connect(const std::string& spec, AppState& state) {
 #ifdef ICOCAL_UI_WITH_DEVICES
+  waitForListing();  // a listing beside the UI thread may have the device's port open
   disconnect(state);
   SourceOptions o;  // a simulator opens held still, flat, in the user's hand
   o.profile = profile_;
@@ -168,8 +169,12 @@ void describeAxivity(const SourceEntry& e, const std::vector<axivity::FoundDevic
 }  // namespace
 #endif
 
-void SourceLink::refreshSources(AppState& state) {
 #ifdef ICOCAL_UI_WITH_DEVICES
+namespace {
+
+// What can be opened now, as the Device panel lists it (any thread: it opens the devices'
+// ports to ask them, e.g. an Axivity's ID, battery, clock and rate).
+std::vector<SourceChoice> listChoices() {
   std::vector<SourceChoice> choices;
   const std::vector<SourceEntry> entries = enumerateSources();
   std::vector<axivity::FoundDevice> found;
@@ -182,25 +187,57 @@ void SourceLink::refreshSources(AppState& state) {
     if (!e.info.serial.empty() && e.spec != "sim" && e.spec.rfind("axivity:", 0) != 0)
       c.label += " (" + e.info.serial + ")";
     c.note = e.spec == "sim" ? std::string() : e.note;  // the simulator's is a description
-    if (e.spec.rfind("axivity:", 0) == 0) {
-      // Connected to it, its port is ours: what it said before it was opened still holds.
-      if (source_ && state.device.spec == e.spec && axivity_answers_.count(e.spec)) {
-        c = axivity_answers_[e.spec];
-        choices.push_back(std::move(c));
-        continue;
-      }
-      describeAxivity(e, found, c);
-      if (c.note.empty()) axivity_answers_[e.spec] = c;
-      if (source_ && state.device.spec == e.spec) c.note.clear();  // held by us, not another
-    }
+    if (e.spec.rfind("axivity:", 0) == 0) describeAxivity(e, found, c);
     if (!e.matched && c.note.empty() && e.info.transport != Transport::Serial)
       c.note = "no device profile matches it";
     choices.push_back(std::move(c));
   }
+  return choices;
+}
+
+}  // namespace
+#endif
+
+void SourceLink::useChoices(std::vector<SourceChoice> choices, AppState& state) {
+  for (SourceChoice& c : choices) {
+    if (c.spec.rfind("axivity:", 0) != 0) continue;
+    const bool ours = source_ && state.device.spec == c.spec;
+    if (ours && axivity_answers_.count(c.spec)) {
+      // Connected to it, its port is ours: what it said before it was opened still holds.
+      c = axivity_answers_[c.spec];
+      continue;
+    }
+    if (c.note.empty()) axivity_answers_[c.spec] = c;
+    if (ours) c.note.clear();  // held by this app, not by another program
+  }
   state.sources = std::move(choices);
+  ++state.sources_revision;
+}
+
+void SourceLink::refreshSources(AppState& state) {
+#ifdef ICOCAL_UI_WITH_DEVICES
+  waitForListing();
+  useChoices(listChoices(), state);
 #else
   state.sources.clear();
 #endif
+}
+
+void SourceLink::startListing() {
+#ifdef ICOCAL_UI_WITH_DEVICES
+  if (!listing_.valid()) listing_ = std::async(std::launch::async, listChoices);
+#endif
+}
+
+bool SourceLink::collectListing(AppState& state) {
+  if (!listing_.valid() || listing_.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return false;
+  useChoices(listing_.get(), state);
+  return true;
+}
+
+void SourceLink::waitForListing() {
+  if (listing_.valid()) listing_.wait();
 }
 
 bool SourceLink::statusChanged() {

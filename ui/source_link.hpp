@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <future>
 #include <map>
 #include <memory>
 #include <span>
@@ -63,8 +64,15 @@ class SourceLink {
 
   /// Copies the source's counters and status into state.device.
   void refreshStatus(AppState& state);
-  /// Fills state.sources with everything that can be opened now.
+  /// Fills state.sources with everything that can be opened now (on this thread).
   void refreshSources(AppState& state);
+  /// Starts listing what can be opened beside the UI thread (listing opens ports and asks an
+  /// Axivity four questions), unless a listing is under way.
+  void startListing();
+  /// Puts a finished listing into state.sources; true when there was one.
+  bool collectListing(AppState& state);
+  /// Waits for a listing under way (before a port is opened: the listing may hold it).
+  void waitForListing();
   /// True when the source's status changed since the last call (for the idle loop).
   bool statusChanged();
   /// Samples are arriving.
@@ -77,6 +85,7 @@ class SourceLink {
 
  private:
   std::size_t readInto(std::vector<Sample>& buffer);
+  void useChoices(std::vector<SourceChoice> choices, AppState& state);
   void record(std::span<const Sample> samples, AppState& state);
 
   std::string profile_;
@@ -86,6 +95,7 @@ class SourceLink {
   std::uint64_t rate_samples_ = 0;
   std::string last_status_;
   std::map<std::string, SourceChoice> axivity_answers_;  ///< spec → what it said when listed
+  std::future<std::vector<SourceChoice>> listing_;       ///< a listing beside the UI thread
 };
 
 }  // namespace icocal::ui

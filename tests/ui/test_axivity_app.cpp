@@ -173,9 +173,15 @@ TEST_F(UmockdevAxivityApp, ListsItStartsFromItsRecordingAndWritesTheCalibrationB
   EXPECT_NE(recording.find(", 24.0 h, "), std::string::npos) << recording;
   EXPECT_NE(recording.find(" MB"), std::string::npos) << recording;
   EXPECT_EQ(ax3()->recording_path, (mount_ / "CWA-DATA.CWA").string());
-  // Listed again while connected (its port is ours now): still what it said, not "held".
-  std::this_thread::sleep_for(2100ms);
-  c.poll(s);
+  // Listed again, beside the UI thread, while connected (its port is ours now): still what it
+  // said, not "held by another program".
+  const std::uint64_t listed = s.sources_revision;
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (s.sources_revision == listed && std::chrono::steady_clock::now() < until) {
+    c.poll(s);
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_NE(s.sources_revision, listed) << "the list was not refreshed";
   ASSERT_NE(ax3(), nullptr);
   EXPECT_EQ(ax3()->note, "");
   EXPECT_EQ(detail(*ax3(), "Battery"), "98 % (4160 mV), charged");
