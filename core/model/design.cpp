@@ -107,11 +107,13 @@ Vec3 tiltAnglesDeg(const Vec3& x) {
 }
 
 double icosahedronDetMoment() {
-  static const double det = [] {
-    const auto& t = icosahedronTargets();
-    return momentMatrix(std::span<const Vec3>(t.data(), t.size())).determinant();
-  }();
-  return det;
+  // Closed form, not computed from the targets (so a D-efficiency of 1 checks momentMatrix and
+  // regressor): the 12 vertices are a spherical 5-design, so M has the moments of the uniform
+  // distribution on the sphere: E[x²] = 1/3, E[x⁴] = 1/5, E[x²y²] = 1/15, odd moments 0. M is
+  // block diagonal: (1/3) I for the linear terms, a = 1/5 on and b = 1/15 off the diagonal for
+  // the squares (det (a − b)²(a + 2b) = 4/675), (1/15) I for the products:
+  // det M = (1/27) (4/675) (1/3375) = 4/61509375 ≈ 6.50307e-8.
+  return 4.0 / 61509375.0;
 }
 
 Mat9 momentMatrix(std::span<const Vec3> points) {

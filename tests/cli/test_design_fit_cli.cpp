@@ -1,6 +1,7 @@
 // `icocal design` and `icocal fit` as processes: output contracts and refusals.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/model/design.hpp"
+#include "core/model/fit.hpp"
 #include "tests/support/cli_test.hpp"
 
 namespace icocal {
@@ -31,11 +33,30 @@ class Cli : public CliTest {
   }
 };
 
+/// The sensor posesCsv simulates.
+Calibration posesTruth() {
+  Calibration c;
+  c.S << 1.04, 0.008, -0.006, 0.008, 0.97, 0.009, -0.006, 0.009, 1.02;
+  c.O << 0.12, -0.09, 0.21;
+  return c;
+}
+
+Mat3 jsonMat3(const nlohmann::json& j) {
+  Mat3 m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      m(r, c) = j[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)].get<double>();
+  return m;
+}
+
+Vec3 jsonVec3(const nlohmann::json& j) {
+  return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+}
+
 /// Poses of a sensor with known S and O, as counts (units per g = scale), with noise.
 std::string posesCsv(std::span<const Vec3> directions, double scale, double sigma, unsigned seed) {
-  Mat3 s;
-  s << 1.04, 0.008, -0.006, 0.008, 0.97, 0.009, -0.006, 0.009, 1.02;
-  const Vec3 o(0.12, -0.09, 0.21);
+  const Mat3 s = posesTruth().S;
+  const Vec3 o = posesTruth().O;
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0, sigma);
   std::ostringstream csv;
@@ -65,6 +86,8 @@ TEST_F(Cli, DesignJsonHasTheContractKeysAndTheorem1) {
 TEST_F(Cli, FitJsonRecoversTheSensorFromCounts) {
   const auto& t = icosahedronTargets();
   const fs::path csv = write("poses.csv", posesCsv(t, 256.0, 0.0005, 1));
+  const auto crlb = cramerRaoBound(posesTruth(), t, 0.0005);
+  ASSERT_TRUE(crlb.ok());
   for (const char* method : {"geometric", "closed", "recursive"}) {
     const ProcessResult r =
         icocal("fit --input " + csv.string() + " --scale 256 --json --method " + method);
@@ -77,9 +100,14 @@ TEST_F(Cli, FitJsonRecoversTheSensorFromCounts) {
     EXPECT_EQ(j["method"], method);
     EXPECT_EQ(j["observations"], 12);
     EXPECT_EQ(j["stderr"].size(), 9u);
-    EXPECT_NEAR(j["S"][0][0].get<double>(), 1.04, 0.005);
-    EXPECT_NEAR(j["S"][1][2].get<double>(), 0.009, 0.003);
-    EXPECT_NEAR(j["O"][2].get<double>(), 0.21, 0.005);
+    // Each of the nine within 4 of its Cramér–Rao standard deviations at the 0.5 mg of noise
+    // in the file (0.2–0.5 · 10⁻³: the old ±0.005 was 10–25 of them, and passed a fit that
+    // ignored --scale's rounding or swapped Sxy and Syz).
+    const Params got = Calibration{jsonMat3(j["S"]), jsonVec3(j["O"])}.toParams();
+    const Params want = posesTruth().toParams();
+    for (int k = 0; k < kParameterCount; ++k)
+      EXPECT_NEAR(got(k), want(k), 4 * std::sqrt((*crlb)(k, k)))
+          << method << " " << kParameterNames[k];
     EXPECT_LT(j["mse_after_g2"].get<double>(), j["mse_before_g2"].get<double>() / 100);
     EXPECT_GT(j["d_efficiency"].get<double>(), 0.99);
   }

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -90,6 +91,44 @@ TEST(Icosahedron, DEfficiencyIsOneUnderAnyRotation) {
     EXPECT_NEAR(m.d_efficiency, 1.0, 1e-9);
     EXPECT_NEAR(m.g_efficiency, 1.0, 1e-6);
   }
+}
+
+TEST(Icosahedron, TheReferenceDeterminantIsTheClosedFormOfAFiveDesign) {
+  // The reference det M(ξ*) is a closed form (design.cpp), not the targets' own determinant,
+  // so the D-efficiency of 1 above depends on momentMatrix and regressor being right.
+  EXPECT_DOUBLE_EQ(icosahedronDetMoment(), 4.0 / 61509375.0);
+  const auto& t = icosahedronTargets();
+  const Mat9 m = momentMatrix(std::span<const Vec3>(t.data(), t.size()));
+  // The moments of the uniform distribution on the sphere, entry by entry.
+  Mat9 expected = Mat9::Zero();
+  for (int i = 0; i < 3; ++i) expected(i, i) = 1.0 / 3;
+  for (int i = 3; i < 6; ++i)
+    for (int k = 3; k < 6; ++k) expected(i, k) = i == k ? 1.0 / 5 : 1.0 / 15;
+  for (int i = 6; i < 9; ++i) expected(i, i) = 1.0 / 15;
+  EXPECT_LT((m - expected).cwiseAbs().maxCoeff(), 1e-15) << m;
+}
+
+TEST(Design, TheCuboctahedronHasItsClosedFormDEfficiency) {
+  // The 12 midpoints of a cube's edges, (±1, ±1, 0)/√2 and permutations: a 3-design, not a
+  // 5-design. E[x²] = 1/3, E[x⁴] = 8/12 · 1/4 = 1/6, E[x²y²] = 4/12 · 1/4 = 1/12, odd moments 0:
+  // det M = (1/27) (1/12)² (1/3) (1/12)³ against the icosahedron's (1/27) (4/675) (1/3375).
+  std::vector<Vec3> cubo;
+  for (int zero = 0; zero < 3; ++zero)
+    for (double s1 : {1.0, -1.0})
+      for (double s2 : {1.0, -1.0}) {
+        Vec3 v = Vec3::Zero();
+        v((zero + 1) % 3) = s1;
+        v((zero + 2) % 3) = s2;
+        cubo.push_back(v);  // not unit: evaluateDesign normalises
+      }
+  const double ratio = (1.0 / 432 / 1728) / (4.0 / 675 / 3375);
+  const DesignMetrics m = evaluateDesign(cubo);
+  ASSERT_EQ(m.rank, 9);
+  EXPECT_NEAR(m.det_moment, 1.0 / 27 / 432 / 1728, 1e-18);
+  EXPECT_NEAR(m.d_efficiency, std::pow(ratio, 1.0 / 9), 1e-12);  // 0.97037
+  EXPECT_LT(m.d_efficiency, 0.971);
+  // And it is less G-efficient: max d > 9 (Kiefer–Wolfowitz: only a D-optimal design has 9).
+  EXPECT_GT(m.max_prediction_variance, 9.0 + 0.1);
 }
 
 TEST(Design, DirectionsAreNormalisedBeforeUse) {

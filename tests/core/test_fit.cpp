@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include <Eigen/Dense>
@@ -95,7 +98,11 @@ TEST(Fit, RecursionConvergesQuicklyAndAgreesWithClosedFormOnNoisyData) {
   auto a = fitCalibration(obs, recursive);
   auto b = fitCalibration(obs, closed);
   ASSERT_TRUE(a.ok() && b.ok());
-  EXPECT_LE(a->iterations, 12);
+  // The recursion converges linearly with a ratio of the order of the offsets' size: 5 steps
+  // to a relative step of 1e-12 on these poses (measured). One more is allowed, not the 100 of
+  // max_iterations: a recursion that corrects in the wrong coordinates takes dozens or stalls.
+  EXPECT_GE(a->iterations, 3);
+  EXPECT_LE(a->iterations, 6);
   // Both minimise the algebraic residual, but of differently normalised quadrics (the
   // recursion in corrected coordinates), so on noisy data they agree to O(σ²), not exactly.
   expectRecovers(a->calibration, b->calibration, 2e-5);
@@ -221,6 +228,55 @@ TEST(Fit, ReadingsNotInGAreFlagged) {
   EXPECT_NE(fit->warnings[0].find("--scale"), std::string::npos);
 }
 
+/// The Cramér–Rao bound on the nine parameters, computed independently of fit.cpp: the full
+/// model of N poses, V_i = S⁻¹ a_i − O + e_i with e_i ~ N(0, σ² I), has 9 + 2N parameters (the
+/// nine, and each pose's unknown direction a_i: two angles in its tangent plane). Its Fisher
+/// information is JᵀJ / σ², J the central-difference Jacobian of the 3N readings; the bound on
+/// the nine is the top-left block of its inverse (the directions profiled out).
+Mat9 nuisanceCramerRao(const Calibration& truth, std::span<const Vec3> directions, double sigma) {
+  const int n = static_cast<int>(directions.size()), p = 9 + 2 * n;
+  const auto readings = [&](const Eigen::VectorXd& theta) {
+    const Calibration c = Calibration::fromParams(theta.head<9>());
+    const Mat3 s_inv = c.S.inverse();
+    Eigen::VectorXd v(3 * n);
+    for (int i = 0; i < n; ++i) {
+      const Vec3 a0 = directions[static_cast<std::size_t>(i)].normalized();
+      const Vec3 t1 = a0.unitOrthogonal(), t2 = a0.cross(t1);
+      const Vec3 a = (a0 + theta(9 + 2 * i) * t1 + theta(10 + 2 * i) * t2).normalized();
+      v.segment<3>(3 * i) = s_inv * a - c.O;
+    }
+    return v;
+  };
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(p);
+  theta.head<9>() = truth.toParams();
+  Eigen::MatrixXd jac(3 * n, p);
+  const double h = 1e-6;
+  for (int k = 0; k < p; ++k) {
+    Eigen::VectorXd up = theta, down = theta;
+    up(k) += h;
+    down(k) -= h;
+    jac.col(k) = (readings(up) - readings(down)) / (2 * h);
+  }
+  const Eigen::MatrixXd info = jac.transpose() * jac / (sigma * sigma);
+  const Eigen::MatrixXd inv = info.ldlt().solve(Eigen::MatrixXd::Identity(p, p));
+  return inv.topLeftCorner<9, 9>();
+}
+
+/// E[√max(1, X/ν)] for X ~ χ²(ν = 3): the mean factor by which the fit's covariance scale
+/// max(1, χ²/dof) widens a standard error when the poses' stated noise is right and dof = 3.
+double meanScaleFactorChi2With3Dof() {
+  // χ²(3) density √x e^{−x/2} / √(2π); midpoint rule to x = 80 (the tail beyond is < 1e-15).
+  const int steps = 400000;
+  const double top = 80.0, dx = top / steps;
+  double sum = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    const double x = (i + 0.5) * dx;
+    sum += std::sqrt(std::max(1.0, x / 3.0)) * std::sqrt(x / (2 * std::numbers::pi)) *
+           std::exp(-x / 2) * dx;
+  }
+  return sum;
+}
+
 TEST(Fit, StandardErrorsGrowWithScatterBeyondTheStatedNoise) {
   const Calibration truth = adxlTruth();
   std::vector<Observation> obs = exactPoses(truth, tiltedIcosahedron());  // states 1 mg
@@ -238,31 +294,53 @@ TEST(Fit, StandardErrorsGrowWithScatterBeyondTheStatedNoise) {
 TEST(Fit, WithoutPoseCovarianceTheNoiseIsEstimatedFromTheScatter) {
   // A table of averages: no covariance, true scatter 0.5 mg, far below the 4 mg fallback.
   const Calibration truth = adxlTruth();
-  std::vector<Observation> obs = exactPoses(truth, tiltedIcosahedron());
+  auto crlb = cramerRaoBound(truth, tiltedIcosahedron(), 0.0005);
+  ASSERT_TRUE(crlb.ok());
+  // The bound at 0.5 mg, from the independent computation (the readings' Jacobian).
+  const Mat9 bound = nuisanceCramerRao(truth, tiltedIcosahedron(), 0.0005);
+  ASSERT_LT((*crlb - bound).cwiseAbs().maxCoeff(), 1e-6 * bound.cwiseAbs().maxCoeff());
+  // One session: SE² is the bound at σ = 1 times the residual scatter s² = Σ r² / (N − 9).
+  // Over many: s² estimates σ², so the mean SE² is the bound at the true 0.5 mg (3 dof each:
+  // the mean of 600 has an SD of √(2/3)/√600 = 3.3 %). Trusting the 4 mg fallback would give
+  // 64× the bound; dividing by N instead of N − 9 would give 1/4 of it.
   std::mt19937_64 rng(37);
   std::normal_distribution<double> noise(0, 0.0005);
-  for (Observation& o : obs) {
-    o.covariance.setZero();
-    o.mean += Vec3(noise(rng), noise(rng), noise(rng));
+  const int trials = 600;
+  Params se2 = Params::Zero();
+  for (int trial = 0; trial < trials; ++trial) {
+    std::vector<Observation> obs = exactPoses(truth, tiltedIcosahedron());
+    for (Observation& o : obs) {
+      o.covariance.setZero();
+      o.mean += Vec3(noise(rng), noise(rng), noise(rng));
+    }
+    auto fit = fitCalibration(obs);
+    ASSERT_TRUE(fit.ok());
+    ASSERT_TRUE(fit->noise_from_residuals);
+    ASSERT_EQ(fit->dof, 3);
+    if (trial == 0) {
+      // Each residual in units of its own scale |Sᵀu| (the fallback's weights).
+      double rss = 0;
+      for (std::size_t i = 0; i < obs.size(); ++i) {
+        const Vec3 a = fit->calibration.apply(obs[i].mean);
+        const double su = (fit->calibration.S.transpose() * a.normalized()).norm();
+        rss += std::pow(fit->residuals_g[i] / su, 2);
+      }
+      const double s2 = rss / fit->dof;
+      for (int k = 0; k < 9; ++k)
+        EXPECT_NEAR(fit->standard_errors(k), std::sqrt(bound(k, k) / 0.0005 / 0.0005 * s2),
+                    0.01 * fit->standard_errors(k))
+            << kParameterNames[k];
+    }
+    se2 += fit->standard_errors.cwiseAbs2();
   }
-  auto fit = fitCalibration(obs);
-  ASSERT_TRUE(fit.ok());
-  EXPECT_TRUE(fit->noise_from_residuals);
-  EXPECT_LT(fit->covariance_scale, 1.0);
-  auto crlb = parameterCovariance(truth, exactPoses(truth, tiltedIcosahedron()), 0.0005);
-  ASSERT_TRUE(crlb.ok());
-  // Mis-set by 8x if the fallback were trusted; within a factor of 3 from 3 dof of scatter.
-  for (int k = 0; k < 9; ++k) {
-    // The bound was taken at 1 mg; the true scatter is 0.5 mg.
-    const double ratio = fit->standard_errors(k) / std::sqrt((*crlb)(k, k) * 0.25);
-    EXPECT_GT(ratio, 1.0 / 6) << kParameterNames[k];
-    EXPECT_LT(ratio, 3.0) << kParameterNames[k];
-  }
+  for (int k = 0; k < 9; ++k)
+    EXPECT_NEAR(se2(k) / trials / bound(k, k), 1.0, 0.12) << kParameterNames[k];
 }
 
 struct MonteCarlo {
   Params rmse_over_crlb;
   Params mean_stderr_over_crlb;
+  Params mean_stderr_over_spread;  ///< mean reported SE over the SD of the estimates
 };
 
 MonteCarlo monteCarlo(std::span<const Vec3> directions, double sigma, int trials,
@@ -274,7 +352,7 @@ MonteCarlo monteCarlo(std::span<const Vec3> directions, double sigma, int trials
   EXPECT_TRUE(crlb.ok());
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0, sigma);
-  Params sq = Params::Zero(), se = Params::Zero();
+  Params sum = Params::Zero(), sq = Params::Zero(), se = Params::Zero();
   const Params p0 = truth.toParams();
   for (int t = 0; t < trials; ++t) {
     std::vector<Observation> obs = clean;
@@ -282,12 +360,17 @@ MonteCarlo monteCarlo(std::span<const Vec3> directions, double sigma, int trials
     auto fit = fitCalibration(obs);
     EXPECT_TRUE(fit.ok());
     if (!fit.ok()) continue;
-    sq += (fit->calibration.toParams() - p0).cwiseAbs2();
+    const Params d = fit->calibration.toParams() - p0;
+    sum += d;
+    sq += d.cwiseAbs2();
     se += fit->standard_errors;
   }
   MonteCarlo mc;
   mc.rmse_over_crlb = (sq / trials).cwiseSqrt().cwiseQuotient(crlb->diagonal().cwiseSqrt());
   mc.mean_stderr_over_crlb = (se / trials).cwiseQuotient(crlb->diagonal().cwiseSqrt());
+  const Params mean = sum / trials;
+  const Params spread = ((sq / trials - mean.cwiseAbs2()) * trials / (trials - 1.0)).cwiseSqrt();
+  mc.mean_stderr_over_spread = (se / trials).cwiseQuotient(spread);
   return mc;
 }
 
@@ -298,11 +381,18 @@ TEST(Fit, CramerRaoBoundScalesWithNoiseAndFavoursTheIcosahedron) {
   auto at2 = cramerRaoBound(truth, ico, 0.002);
   ASSERT_TRUE(at1.ok() && at2.ok());
   EXPECT_LT((*at2 - 4.0 * *at1).cwiseAbs().maxCoeff(), 1e-12 * at2->cwiseAbs().maxCoeff());
-  // The same as parameterCovariance on the noise-free poses.
-  std::vector<Observation> clean = exactPoses(truth, ico);
-  auto direct = parameterCovariance(truth, clean, 0.001);
-  ASSERT_TRUE(direct.ok());
-  EXPECT_LT((*direct - *at1).cwiseAbs().maxCoeff(), 1e-9 * at1->cwiseAbs().maxCoeff());
+  // The same as the bound of the full model with each pose's direction unknown, computed
+  // without fit.cpp (finite differences of the readings).
+  for (const std::vector<Vec3>& design :
+       {std::vector<Vec3>(ico.begin(), ico.end()), tiltedIcosahedron()}) {
+    auto bound = cramerRaoBound(truth, design, 0.001);
+    ASSERT_TRUE(bound.ok());
+    const Mat9 independent = nuisanceCramerRao(truth, design, 0.001);
+    EXPECT_LT((*bound - independent).cwiseAbs().maxCoeff(),
+              1e-6 * independent.cwiseAbs().maxCoeff())
+        << *bound << "\n\n"
+        << independent;
+  }
   // A D-optimal design has a smaller generalised variance than a perturbed one.
   auto tilted = cramerRaoBound(truth, tiltedIcosahedron(), 0.001);
   ASSERT_TRUE(tilted.ok());
@@ -319,12 +409,17 @@ TEST(Fit, GeometricEstimatorReachesTheCramerRaoBound) {
   // Seeded: 2000 trials put the RMSE ratio within ±1.6 % (1 SD) of its expectation.
   const auto& t = icosahedronTargets();
   const MonteCarlo mc = monteCarlo(t, 0.001, 2000, 31);
+  // The poses state their noise and 3 dof are left, so each reported SE is the bound's times
+  // √max(1, χ²₃/3): on average this factor (1.122), not 1 (a reported SE without the scale, or
+  // with χ²/dof unclamped, or a wrong bound, each moves the mean by more than the 3 % allowed).
+  const double factor = meanScaleFactorChi2With3Dof();
+  EXPECT_NEAR(factor, 1.1222, 0.001);  // a 2·10⁶-draw Monte Carlo in Python gives 1.1222
   for (int k = 0; k < 9; ++k) {
-    EXPECT_GE(mc.rmse_over_crlb(k), 0.9) << kParameterNames[k];
-    EXPECT_LE(mc.rmse_over_crlb(k), 1.1) << kParameterNames[k];
-    // Reported standard errors are honest: not below the bound, and not far above it.
-    EXPECT_GE(mc.mean_stderr_over_crlb(k), 0.95) << kParameterNames[k];
-    EXPECT_LE(mc.mean_stderr_over_crlb(k), 1.5) << kParameterNames[k];
+    EXPECT_GE(mc.rmse_over_crlb(k), 0.95) << kParameterNames[k];
+    EXPECT_LE(mc.rmse_over_crlb(k), 1.05) << kParameterNames[k];
+    EXPECT_NEAR(mc.mean_stderr_over_crlb(k), factor, 0.03) << kParameterNames[k];
+    // Against the spread of the estimates themselves (no formula of fit.cpp in the reference).
+    EXPECT_NEAR(mc.mean_stderr_over_spread(k), factor, 0.06) << kParameterNames[k];
   }
 }
 
