@@ -16,6 +16,8 @@ struct DemoArgs {
   double tilt_deg = 3.0;
   double dropouts = 0.0;
   double hold_s = 3.0;
+  double pose_error_mg = 0.0;
+  double noise_correlation_s = 0.0;
   std::string journal;
 };
 
@@ -53,13 +55,17 @@ void printReport(const SessionSnapshot& snap, const SimulatedSensor& sensor) {
 
 int runDemo(const DemoArgs& args) {
   if (!(args.tilt_deg >= 0 && args.tilt_deg < 30) || !(args.dropouts >= 0 && args.dropouts < 1) ||
-      !(args.hold_s > 2.6)) {
+      !(args.hold_s > 2.6) || !(args.pose_error_mg >= 0 && args.pose_error_mg <= 100) ||
+      !(args.noise_correlation_s >= 0 && args.noise_correlation_s <= 10)) {
     std::fprintf(stderr,
                  "icocal demo: --tilt must be 0–30°, --dropouts 0–1, --hold over 2.6 s "
-                 "(0.5 s window + 2 s hold)\n");
+                 "(0.5 s window + 2 s hold), --pose-error 0–100 mg, --noise-correlation "
+                 "0–10 s\n");
     return 2;
   }
-  const SimulatedSensor sensor = SimulatedSensor::adxl345(args.seed);
+  SimulatedSensor sensor = SimulatedSensor::adxl345(args.seed);
+  sensor.pose_error_g = args.pose_error_mg / 1000.0;
+  sensor.noise_correlation_s = args.noise_correlation_s;
   TourOptions tour_options;
   tour_options.seed = args.seed;
   tour_options.tilt_error_deg = args.tilt_deg;
@@ -133,6 +139,11 @@ void addDemoCommand(CLI::App& cli, Run& run) {
   cmd->add_option("--tilt", args->tilt_deg, "Largest tilt error of a hold, degrees (default 3)");
   cmd->add_option("--dropouts", args->dropouts, "Chance a sample is lost (default 0)");
   cmd->add_option("--hold", args->hold_s, "Seconds held at each target (default 3)");
+  cmd->add_option("--pose-error", args->pose_error_mg,
+                  "Per-pose model error of the simulated part, mg rms per axis (default 0; a "
+                  "MEMS part: 2)");
+  cmd->add_option("--noise-correlation", args->noise_correlation_s,
+                  "Correlation time of its AR(1) noise, s (default 0: white; hand-held: 0.1)");
   cmd->add_option("--journal", args->journal, "Journal the session to this new file");
   cmd->callback([&run, args] { run = [args] { return runDemo(*args); }; });
 }

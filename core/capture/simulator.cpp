@@ -33,6 +33,13 @@ SimulatedSensor SimulatedSensor::adxl345(std::uint64_t seed, double rate_hz) {
   return s;
 }
 
+SimulatedSensor SimulatedSensor::withMemsImperfections() const {
+  SimulatedSensor s = *this;
+  s.pose_error_g = kMemsPoseErrorG;
+  s.noise_correlation_s = kMemsNoiseCorrelationS;
+  return s;
+}
+
 Vec3 SimulatedSensor::idealReading(const Vec3& gravity_body_g) const {
   // Inverse of eq. 8: A = S (V + O)  ⇒  V = S⁻¹ A − O.
   return truth.S.inverse() * gravity_body_g - truth.O;
@@ -40,13 +47,21 @@ Vec3 SimulatedSensor::idealReading(const Vec3& gravity_body_g) const {
 
 Sample SimulatedSensor::read(const Vec3& gravity_body_g, double t, std::mt19937_64& rng) const {
   std::normal_distribution<double> noise(0.0, noise_g);
+  Vec3 e = Vec3::Zero();
+  if (noise_g > 0.0)
+    for (int i = 0; i < 3; ++i) e[i] = noise(rng);
+  return readWithError(gravity_body_g, t, e);
+}
+
+Sample SimulatedSensor::readWithError(const Vec3& gravity_body_g, double t,
+                                      const Vec3& error_g) const {
   const Vec3 v = idealReading(gravity_body_g);
   Sample s;
   s.t = t;
   s.temperature = temperature_c;
   const double full_scale = units.range_g * units.sensitivity;  // counts from zero
   for (int i = 0; i < 3; ++i) {
-    const double noisy = v[i] + (noise_g > 0.0 ? noise(rng) : 0.0);
+    const double noisy = v[i] + error_g[i];
     double counts = std::round(noisy * units.sensitivity);
     if (std::isfinite(full_scale) && std::abs(counts) >= full_scale) {
       counts = std::copysign(full_scale, counts);
@@ -57,13 +72,59 @@ Sample SimulatedSensor::read(const Vec3& gravity_body_g, double t, std::mt19937_
   return s;
 }
 
+SensorNoise::SensorNoise(const SimulatedSensor& sensor, double rate_hz)
+    : sigma_(sensor.noise_g),
+      rho_(sensor.noise_correlation_s > 0.0 && rate_hz > 0.0
+               ? std::exp(-1.0 / (sensor.noise_correlation_s * rate_hz))
+               : 0.0) {}
+
+Vec3 SensorNoise::next(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  if (!(sigma_ > 0.0)) return Vec3::Zero();
+  const Vec3 fresh(n(rng), n(rng), n(rng));
+  if (!started_ || rho_ == 0.0) {
+    state_ = sigma_ * fresh;  // stationary from the first sample
+    started_ = true;
+  } else {
+    state_ = rho_ * state_ + sigma_ * std::sqrt(1.0 - rho_ * rho_) * fresh;
+  }
+  return state_;
+}
+
+double ar1MeanVarianceFactor(double rho, double n) {
+  if (rho == 0.0 || n <= 1.0) return 1.0;
+  return (1.0 + rho) / (1.0 - rho) -
+         2.0 * rho * (1.0 - std::pow(rho, n)) / (n * (1.0 - rho) * (1.0 - rho));
+}
+
+Observation simulatedPose(const SimulatedSensor& sensor, const Vec3& gravity_body_g,
+                          std::size_t samples, double rate_hz, std::mt19937_64& rng,
+                          double bias_g) {
+  assert(samples > 0);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double count = static_cast<double>(samples);
+  const SensorNoise noise(sensor, rate_hz);
+  const double se = sensor.noise_g * std::sqrt(ar1MeanVarianceFactor(noise.rho(), count) / count);
+  const Vec3 a = gravity_body_g * (1.0 + bias_g);
+  Observation o;
+  o.mean = sensor.idealReading(a) + se * Vec3(n(rng), n(rng), n(rng)) +
+           sensor.pose_error_g * Vec3(n(rng), n(rng), n(rng));
+  o.covariance = Mat3::Identity() * se * se;
+  o.samples = samples;
+  o.t_end = count / rate_hz;
+  return o;
+}
+
 Eigen::Quaterniond SimulatedTour::orientationFor(const Vec3& d) {
   // The rotation that takes the body vector d onto world up: then q⁻¹·up = d.
   return Eigen::Quaterniond::FromTwoVectors(d.normalized(), Vec3::UnitZ());
 }
 
 SimulatedTour::SimulatedTour(SimulatedSensor sensor, TourOptions options)
-    : sensor_(std::move(sensor)), options_(std::move(options)), rng_(options_.seed) {
+    : sensor_(std::move(sensor)),
+      options_(std::move(options)),
+      rng_(options_.seed),
+      noise_(sensor_, options_.rate_hz) {
   assert(options_.rate_hz > 0.0 && options_.time_scale > 0.0);
   order_ = options_.order;
   if (order_.empty()) {
@@ -90,6 +151,11 @@ SimulatedTour::SimulatedTour(SimulatedSensor sensor, TourOptions options)
     previous = held;
   }
   for (double& phase : shake_phase_) phase = 2.0 * std::numbers::pi * unit(rng_);
+  // Drawn only when asked for, so the streams of the ideal sensor stay as they were.
+  pose_errors_.assign(order_.size(), Vec3::Zero());
+  if (sensor_.pose_error_g > 0.0)
+    for (Vec3& e : pose_errors_)
+      e = sensor_.pose_error_g * Vec3(gauss(rng_), gauss(rng_), gauss(rng_));
   evaluate(0.0);
 }
 
@@ -122,9 +188,11 @@ void SimulatedTour::evaluate(double t) {
                        std::sin(2.0 * std::numbers::pi * freq_hz[i] * t + shake_phase_[i]);
     }
     current_target_ = kFreePose;
+    current_hold_ = -1;
   } else {
     orientation_ = poses_[seg + 1];
     current_target_ = order_[seg];
+    current_hold_ = static_cast<int>(seg);
   }
   gravity_body_ = orientation_.inverse() * (Vec3::UnitZ() + shake_world);
 }
@@ -146,7 +214,13 @@ bool SimulatedTour::next(Sample& sample) {
     break;
   }
   evaluate(t_);
-  sample = sensor_.read(gravity_body_, t_, rng_);
+  if (sensor_.noise_correlation_s > 0.0 || sensor_.pose_error_g > 0.0) {
+    Vec3 e = noise_.next(rng_);
+    if (current_hold_ >= 0) e += pose_errors_[static_cast<std::size_t>(current_hold_)];
+    sample = sensor_.readWithError(gravity_body_, t_, e);
+  } else {
+    sample = sensor_.read(gravity_body_, t_, rng_);  // the ideal sensor's stream, unchanged
+  }
   if (gap) sample.flags |= kSampleSequenceGap;
   return true;
 }

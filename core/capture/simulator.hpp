@@ -20,8 +20,24 @@ namespace icocal {
 struct SimulatedSensor {
   Calibration truth;          ///< the S, O a perfect calibration would recover
   InputUnits units;           ///< nominal sensitivity (counts per g), zero (counts) and range (g)
-  double noise_g = 0.004;     ///< white noise per axis (g rms), before rounding to counts
+  double noise_g = 0.004;     ///< noise per axis (g rms), before rounding to counts
   float temperature_c = NAN;  ///< reported temperature (°C), NaN: the device has no sensor
+  /// Per-pose model error (g rms per axis): a fixed random bias drawn once for each hold of a
+  /// tour (nonlinearity, hysteresis, package stress: what no hold length averages away).
+  /// 0: the ideal model (the default, so seeded streams stay as they were).
+  double pose_error_g = 0.0;
+  /// Correlation time τ (s) of the noise: AR(1) with ρ = exp(−1 / (τ · rate)) per sample and
+  /// the same rms noise_g (tremor, drift, an output low-pass filter). 0: white.
+  double noise_correlation_s = 0.0;
+
+  /// Realistic imperfections of a MEMS part (docs/core.md): 2 mg of per-pose model error, the
+  /// middle of the 1–3 mg real parts show (kDefaultPoseModelErrorG, the fit's default), and
+  /// noise correlated over 0.1 s (a hand-held hold at 100 Hz: ρ = 0.905, 19 samples per
+  /// independent one; issue 10's figure for tremor and filtered outputs).
+  static constexpr double kMemsPoseErrorG = 0.002;
+  static constexpr double kMemsNoiseCorrelationS = 0.1;
+  /// This sensor with kMemsPoseErrorG and kMemsNoiseCorrelationS.
+  SimulatedSensor withMemsImperfections() const;
 
   /// The ADXL345's noise density: 4 mg rms per axis at 100 Hz, where its bandwidth is half
   /// the output data rate (50 Hz): 4 mg / √50 Hz ≈ 566 µg/√Hz.
@@ -40,10 +56,44 @@ struct SimulatedSensor {
   /// Uncalibrated reading V (g) of a true specific force A (g, body frame), without noise.
   Vec3 idealReading(const Vec3& gravity_body_g) const;
 
-  /// One sample: V = S⁻¹A − O plus noise, counts = V·sensitivity + zero rounded to integers,
-  /// clamped at ±range (then flagged kSampleSaturated). Timestamp t (s).
+  /// One sample: V = S⁻¹A − O plus white noise, counts = V·sensitivity + zero rounded to
+  /// integers, clamped at ±range (then flagged kSampleSaturated). Timestamp t (s).
   Sample read(const Vec3& gravity_body_g, double t, std::mt19937_64& rng) const;
+  /// The same with a given error (g, per axis) in place of the white noise: what SensorNoise
+  /// and a pose's model error add.
+  Sample readWithError(const Vec3& gravity_body_g, double t, const Vec3& error_g) const;
 };
+
+/// A sensor's noise as a stream at a sample rate: white, or AR(1) at its correlation time,
+/// started in its stationary state (rms noise_g from the first sample).
+class SensorNoise {
+ public:
+  SensorNoise(const SimulatedSensor& sensor, double rate_hz);
+  Vec3 next(std::mt19937_64& rng);
+  /// ρ per sample (0: white).
+  double rho() const { return rho_; }
+
+ private:
+  double sigma_ = 0.0;
+  double rho_ = 0.0;
+  Vec3 state_ = Vec3::Zero();
+  bool started_ = false;
+};
+
+/// Variance factor of the mean of n samples of AR(1) noise over that of n white ones:
+/// (1 + ρ)/(1 − ρ) − 2ρ (1 − ρⁿ) / (n (1 − ρ)²). 1 for ρ = 0. (For tests and docs: the
+/// stillness detector estimates ρ from the samples.)
+double ar1MeanVarianceFactor(double rho, double n);
+
+/// A still pose drawn directly, for Monte Carlo tests of thousands of sessions: the mean of
+/// `samples` readings of `sensor` (its noise at rate_hz, white or AR(1)) at the true direction
+/// `gravity_body_g`, plus a fresh per-pose model error (pose_error_g per axis) and `bias_g` along
+/// gravity (a knocked pose). Its covariance is the exact covariance of that mean's noise (what
+/// a perfect stillness detector reports; the model error is not in it: no hold averages it
+/// away). In g, without rounding to counts.
+Observation simulatedPose(const SimulatedSensor& sensor, const Vec3& gravity_body_g,
+                          std::size_t samples, double rate_hz, std::mt19937_64& rng,
+                          double bias_g = 0.0);
 
 /// How a simulated tour is played.
 struct TourOptions {
@@ -90,6 +140,9 @@ class SimulatedTour {
   const SimulatedSensor& sensor() const { return sensor_; }
   /// Samples lost to dropouts so far.
   std::uint64_t droppedSamples() const { return dropped_; }
+  /// The model error (g, per axis) of each hold, in visit order: zero unless the sensor's
+  /// pose_error_g is set.
+  const std::vector<Vec3>& poseErrors() const { return pose_errors_; }
 
   /// Body orientation (body→world) whose measured specific force is the unit vector d.
   static Eigen::Quaterniond orientationFor(const Vec3& d);
@@ -102,7 +155,10 @@ class SimulatedTour {
   std::vector<int> order_;
   std::vector<Vec3> held_;
   std::vector<Eigen::Quaterniond> poses_;  // start pose, then one per hold
+  std::vector<Vec3> pose_errors_;
   std::mt19937_64 rng_;
+  SensorNoise noise_;
+  int current_hold_ = -1;  // index into order_ of the hold at the last sample, −1 moving
   std::uint64_t index_ = 0;
   std::uint64_t dropped_ = 0;
   double t_ = 0.0;

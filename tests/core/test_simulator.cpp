@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "core/capture/simulator.hpp"
 #include "core/model/design.hpp"
@@ -223,6 +225,127 @@ TEST(SimulatedTour, DropoutsFlagTheNextSample) {
   EXPECT_LE(gaps, tour.droppedSamples());
   EXPECT_GT(gaps, tour.droppedSamples() * 9 / 10);
   EXPECT_NEAR(static_cast<double>(count + tour.droppedSamples()), 6001.0, 1.0);
+}
+
+// --- Imperfections: per-pose model error and AR(1) noise ------------------------------------
+
+TEST(SensorNoise, Ar1HasItsCorrelationAndItsRmsFromTheFirstSample) {
+  SimulatedSensor s = SimulatedSensor::adxl345(3);
+  s.noise_correlation_s = 0.1;
+  const double rho = std::exp(-1.0 / (0.1 * 100.0));  // 0.905 at 100 Hz
+  std::mt19937_64 rng(9);
+  // Many short streams: the first sample is already stationary (rms noise_g), and the lag-1
+  // correlation is ρ (for white noise, 0; for ρ of the wrong rate, off by > 0.02).
+  double first2 = 0, prod = 0, sq = 0;
+  const int streams = 4000, length = 50;
+  for (int k = 0; k < streams; ++k) {
+    SensorNoise noise(s, 100.0);
+    EXPECT_DOUBLE_EQ(noise.rho(), rho);
+    Vec3 prev = noise.next(rng);
+    first2 += prev.squaredNorm() / 3;
+    for (int i = 1; i < length; ++i) {
+      const Vec3 e = noise.next(rng);
+      prod += e.dot(prev) / 3;
+      sq += prev.squaredNorm() / 3;
+      prev = e;
+    }
+  }
+  EXPECT_NEAR(std::sqrt(first2 / streams), s.noise_g, 0.02 * s.noise_g);
+  EXPECT_NEAR(prod / sq, rho, 0.005);
+  SimulatedSensor white = s;
+  white.noise_correlation_s = 0.0;
+  EXPECT_EQ(SensorNoise(white, 100.0).rho(), 0.0);
+}
+
+TEST(SensorNoise, TheMeanOfAnAr1HoldHasTheVarianceOfItsFormula) {
+  // The spread of 200-sample means of the noise stream against ar1MeanVarianceFactor (19.0 at
+  // ρ = 0.905, n = 200: a hold's mean is 4.4× noisier than white noise would make it), and
+  // simulatedPose states that variance.
+  SimulatedSensor s = SimulatedSensor::adxl345(4);
+  s.noise_correlation_s = 0.1;
+  const double rho = std::exp(-1.0 / (0.1 * 100.0));
+  std::mt19937_64 rng(10);
+  const int holds = 3000, n = 200;
+  double sum2 = 0;
+  for (int h = 0; h < holds; ++h) {
+    SensorNoise noise(s, 100.0);
+    Vec3 mean = Vec3::Zero();
+    for (int i = 0; i < n; ++i) mean += noise.next(rng);
+    mean /= n;
+    sum2 += mean.squaredNorm() / 3;
+  }
+  const double factor = ar1MeanVarianceFactor(rho, n);
+  EXPECT_NEAR(factor, 19.0, 0.1);
+  const double expected = s.noise_g * s.noise_g * factor / n;
+  EXPECT_NEAR(sum2 / holds / expected, 1.0, 0.05);  // 9000 axis-means: SD 1.5 %
+  const Observation o = simulatedPose(s, Vec3::UnitZ(), n, 100.0, rng);
+  EXPECT_NEAR(o.covariance(2, 2), expected, 1e-15);
+  EXPECT_EQ(ar1MeanVarianceFactor(0.0, n), 1.0);
+}
+
+TEST(SimulatedPose, DrawsTheModelErrorAndTheBiasAroundTheIdealReading) {
+  SimulatedSensor s = SimulatedSensor::adxl345(5).withMemsImperfections();
+  EXPECT_EQ(s.pose_error_g, 0.002);
+  std::mt19937_64 rng(11);
+  const Vec3 a = icosahedronTargets()[3];
+  const int poses = 4000;
+  Vec3 sum = Vec3::Zero();
+  double sum2 = 0;
+  double along = 0;
+  for (int k = 0; k < poses; ++k) {
+    const Observation o = simulatedPose(s, a, 200, 100.0, rng, 0.030);
+    // Back through the truth: A = S (V + O); its excess over a is the bias plus the errors.
+    const Vec3 d = s.truth.apply(o.mean) - a;
+    sum += d;
+    along += d.dot(a);
+    const Vec3 e = o.mean - s.idealReading(a * 1.030);
+    sum2 += e.squaredNorm() / 3;
+  }
+  // The 30 mg bias along gravity; the error's rms the model error and the mean's noise.
+  EXPECT_NEAR(along / poses, 0.030, 0.0002);
+  const double se2 =
+      s.noise_g * s.noise_g * ar1MeanVarianceFactor(std::exp(-1.0 / (0.1 * 100.0)), 200) / 200;
+  EXPECT_NEAR(std::sqrt(sum2 / poses), std::sqrt(0.002 * 0.002 + se2), 0.03 * 0.0022);
+}
+
+TEST(SimulatedTour, EachHoldCarriesItsOwnFixedModelError) {
+  SimulatedSensor s = SimulatedSensor::adxl345(6);
+  s.noise_g = 0.0005;
+  s.units.sensitivity = 1e6;  // fine counts: the test sees the model error, not the rounding
+  s.units.range_g = 4.0;
+  s.pose_error_g = 0.003;
+  TourOptions o;
+  o.tilt_error_deg = 0.0;
+  o.seed = 12;
+  o.order = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+  SimulatedTour tour(s, o);
+  ASSERT_EQ(tour.poseErrors().size(), 24u);
+  std::vector<Vec3> sum(24, Vec3::Zero());
+  std::vector<int> count(24, 0);
+  Sample smp;
+  int hold = -1;
+  bool was_holding = false;
+  while (tour.next(smp)) {
+    if (tour.holding() && !was_holding) ++hold;
+    was_holding = tour.holding();
+    if (!tour.holding()) continue;
+    const Vec3 v = Vec3(smp.axes[0], smp.axes[1], smp.axes[2]) / s.units.sensitivity;
+    sum[static_cast<std::size_t>(hold)] += v - s.idealReading(tour.gravityBody());
+    ++count[static_cast<std::size_t>(hold)];
+  }
+  ASSERT_EQ(hold, 23);
+  double rms = 0;
+  for (std::size_t k = 0; k < 24; ++k) {
+    const Vec3 mean = sum[k] / count[k];
+    // Each hold's mean error is its own model error (to the mean's 0.03 mg of noise).
+    EXPECT_LT((mean - tour.poseErrors()[k]).cwiseAbs().maxCoeff(), 0.0002) << k;
+    rms += tour.poseErrors()[k].squaredNorm() / 3;
+  }
+  EXPECT_NEAR(std::sqrt(rms / 24), 0.003, 0.0008);  // 72 draws of N(0, 3 mg): SD 0.25 mg
+  // The same target twice gets two different errors (a fixed bias per pose, not per target).
+  EXPECT_GT((tour.poseErrors()[0] - tour.poseErrors()[12]).norm(), 1e-4);
+  // Without the option nothing is drawn.
+  EXPECT_EQ(SimulatedTour(SimulatedSensor::adxl345(6), o).poseErrors()[5], Vec3::Zero());
 }
 
 }  // namespace

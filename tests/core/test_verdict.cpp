@@ -1,15 +1,22 @@
 // The statistics behind the verdict (issue 10): identifiable sub-models, the outlier test
 // (false alarms, power, the antipodal pairs), local gravity. Monte Carlo tests are seeded and
-// draw pose means directly (white noise of the mean plus a per-pose model error), so each runs
-// in well under a second in release.
+// take their poses from the simulator: the outlier tests draw pose means directly
+// (simulatedPose: the mean's noise plus a per-pose model error), the correlated-noise test plays
+// tours sample by sample through the stillness detector; each runs in under a second in release.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
+#include <clocale>
+#include <cstdio>
+#include <functional>
 #include <numbers>
 #include <random>
 
 #include <Eigen/Dense>
 
+#include "core/capture/session.hpp"
+#include "core/capture/simulator.hpp"
 #include "core/capture/stillness.hpp"
 #include "core/model/fit.hpp"
 #include "core/model/gravity.hpp"
@@ -27,27 +34,26 @@ Calibration adxlTruth() {
   return c;
 }
 
-/// A session of realistic poses: each hold 2 s at 100 Hz of 4 mg white noise per axis (its
-/// mean has 0.28 mg of noise, and says so in its covariance) plus a per-pose model error of
-/// `model_error_g` per axis (not in the covariance: no hold length averages it away).
+/// A session of realistic poses, from the simulator (simulatedPose): each hold 2 s at 100 Hz
+/// of 4 mg white noise per axis (its mean has 0.28 mg of noise, and says so in its covariance)
+/// plus a per-pose model error of `model_error_g` per axis (not in the covariance: no hold
+/// length averages it away), and a hand that misses the target by ~2°.
 struct PoseMaker {
   Calibration truth = adxlTruth();
   double white_g = 0.004;
   std::size_t samples = 200;
-  double model_error_g = 0.002;
+  double model_error_g = SimulatedSensor::kMemsPoseErrorG;
   double tilt = 0.03;  // a hand misses the target by ~2°
 
   Observation pose(const Vec3& target, std::mt19937_64& rng, double bias_g = 0.0) const {
     std::normal_distribution<double> n(0.0, 1.0);
     const Vec3 a = (target + tilt * Vec3(n(rng), n(rng), n(rng))).normalized();
-    Observation o;
-    const double se = white_g / std::sqrt(static_cast<double>(samples));
+    SimulatedSensor sensor;
+    sensor.truth = truth;
+    sensor.noise_g = white_g;
+    sensor.pose_error_g = model_error_g;
     // A bias along gravity: the pose reads bias_g too much (a knock, a tilt during the hold).
-    o.mean = truth.S.inverse() * (a * (1.0 + bias_g)) - truth.O +
-             se * Vec3(n(rng), n(rng), n(rng)) + model_error_g * Vec3(n(rng), n(rng), n(rng));
-    o.covariance = Mat3::Identity() * se * se;
-    o.samples = samples;
-    return o;
+    return simulatedPose(sensor, a, samples, 100.0, rng, bias_g);
   }
 };
 
@@ -342,32 +348,32 @@ TEST(Outliers, NoResidualDegreeOfFreedomMeansNoTest) {
 // --- Correlated noise ------------------------------------------------------------------------
 
 TEST(CorrelatedNoise, StandardErrorsOfAr1NoiseMatchTheMonteCarloSpread) {
-  // AR(1) noise, correlation time 0.1 s at 100 Hz (ρ = e^−0.1 = 0.905), 4 mg per axis, through
-  // the stillness detector; two tours of 2.6 s holds. The reported standard errors must be
-  // within ±20 % of the spread of the estimates (with white-noise SEs they are 4.4× too small).
-  const Calibration truth = adxlTruth();
-  const double rate = 100.0, sigma = 0.004, rho = std::exp(-1.0 / (0.1 * rate));
+  // AR(1) noise, correlation time 0.1 s at 100 Hz (ρ = e^−0.1 = 0.905), 4 mg per axis: the
+  // simulator's tour (two tours of 3 s holds, counts rounded at 256 LSB/g) through the
+  // stillness detector. The reported standard errors must be within ±20 % of the spread of
+  // the estimates (with white-noise SEs they are 4.4× too small).
+  SimulatedSensor sensor = SimulatedSensor::adxl345(41);
+  sensor.noise_correlation_s = 0.1;
+  ASSERT_NEAR(sensor.noise_g, 0.004, 1e-9);
+  TourOptions tour;
+  tour.order = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+  tour.hold_s = 3.0;
+  tour.move_s = 1.0;
+  tour.tilt_error_deg = 3.0;
   const int trials = 300;
-  std::mt19937_64 rng(77);
-  std::normal_distribution<double> n(0.0, 1.0);
   Params sum = Params::Zero(), sum2 = Params::Zero(), se = Params::Zero();
-  const Params p0 = truth.toParams();
+  const Params p0 = sensor.truth.toParams();
   for (int trial = 0; trial < trials; ++trial) {
+    tour.seed = 1000 + static_cast<std::uint64_t>(trial);
+    SimulatedTour t(sensor, tour);
+    StillnessDetector d({}, sensor.units);
     std::vector<Observation> obs;
-    for (int pose = 0; pose < 24; ++pose) {
-      const Vec3 v = truth.S.inverse() * icosahedronTargets()[pose % kTargetCount] - truth.O;
-      StillnessDetector d;
-      Vec3 e = sigma * Vec3(n(rng), n(rng), n(rng));  // stationary start
-      for (int k = 0; k < 260; ++k) {
-        e = rho * e + sigma * std::sqrt(1 - rho * rho) * Vec3(n(rng), n(rng), n(rng));
-        Sample s;
-        s.t = k / rate;
-        for (int i = 0; i < 3; ++i) s.axes[static_cast<std::size_t>(i)] = v(i) + e(i);
-        d.push(s);
-      }
-      ASSERT_TRUE(d.finish());
-      obs.push_back(d.lastRun());
-    }
+    Sample s;
+    while (t.next(s))
+      if (d.push(s) == StillEvent::kRunEnded) obs.push_back(d.lastRun());
+    if (d.finish()) obs.push_back(d.lastRun());
+    ASSERT_EQ(obs.size(), 24u) << "trial " << trial;
+    for (const Observation& o : obs) ASSERT_GE(o.samples, 200u) << "trial " << trial;
     auto fit = fitCalibration(obs);  // no per-pose model error here: the noise alone
     ASSERT_TRUE(fit.ok()) << fit.error().message;
     const Params dp = fit->calibration.toParams() - p0;
@@ -426,6 +432,96 @@ TEST(Gravity, ACalibrationAtLatitude60ReadsOneLocalG) {
     EXPECT_NEAR(a * g_local, 9.8192, 0.02);
   }
   EXPECT_NEAR(fit->calibration.S.trace() / 3.0, kStandardGravity / g_local, 3e-4);
+}
+
+// --- Temperature span and the reasons' numbers --------------------------------------------
+
+/// A Session (the app's) of the 12 targets, each pose at the temperature temp(k).
+Session sessionAt(const std::function<double(int)>& temp, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  PoseMaker maker;
+  Session session;
+  for (int k = 0; k < kTargetCount; ++k) {
+    Observation o = maker.pose(icosahedronTargets()[static_cast<std::size_t>(k)], rng);
+    o.temperature = temp(k);
+    o.target = k;
+    auto added = session.addObservation(o);
+    EXPECT_TRUE(added.ok()) << added.error().message;
+  }
+  return session;
+}
+
+TEST(Verdict, APoseSpanOfMoreThanTwoDegreesIsWarnedInTheSession) {
+  Session warm = sessionAt([](int k) { return 20.0 + 0.26 * k; }, 61);  // 2.86 °C
+  const SessionSnapshot& w = warm.snapshot();
+  EXPECT_NEAR(w.temperature_span_c, 2.86, 1e-9);
+  ASSERT_FALSE(w.verdict.reasons.empty());
+  EXPECT_EQ(w.verdict.reasons.back(),
+            "Warning: the temperature changed by 2.9 °C over the poses (more than 2.0 °C); the "
+            "model has no temperature term, so calibrate at a steady temperature.");
+  Session steady = sessionAt([](int k) { return 20.0 + 0.15 * k; }, 61);  // 1.65 °C
+  EXPECT_NEAR(steady.snapshot().temperature_span_c, 1.65, 1e-9);
+  for (const std::string& r : steady.snapshot().verdict.reasons)
+    EXPECT_EQ(r.find("temperature"), std::string::npos) << r;
+  // The limit is a setting (VerdictThresholds::max_temperature_span_c, 2 °C by default).
+  EXPECT_EQ(VerdictThresholds{}.max_temperature_span_c, 2.0);
+}
+
+TEST(Verdict, ReasonsKeepTheirDecimalPointUnderAGermanLocale) {
+  // printf's "%.1f" follows setlocale(LC_ALL, …): "2,9 °C" under de_DE. The reasons do not.
+  ASSERT_NE(std::setlocale(LC_ALL, "de_DE.UTF-8"), nullptr)
+      << "the de_DE.UTF-8 locale is missing: scripts/setup generates it";
+  char probe[16];
+  std::snprintf(probe, sizeof probe, "%.1f", 2.5);
+  EXPECT_STREQ(probe, "2,5");  // the locale is really in force
+  Session warm = sessionAt([](int k) { return 20.0 + 0.26 * k; }, 61);
+  const std::vector<std::string> reasons = warm.snapshot().verdict.reasons;
+  std::setlocale(LC_ALL, "C");
+  ASSERT_FALSE(reasons.empty());
+  EXPECT_NE(reasons.back().find("changed by 2.9 °C"), std::string::npos) << reasons.back();
+  EXPECT_NE(reasons.back().find("more than 2.0 °C"), std::string::npos) << reasons.back();
+  for (const std::string& r : reasons) {
+    // No digit, comma, digit anywhere ("99,9 %", "0,0012").
+    for (std::size_t i = 1; i + 1 < r.size(); ++i)
+      EXPECT_FALSE(r[i] == ',' && std::isdigit(static_cast<unsigned char>(r[i - 1])) &&
+                   std::isdigit(static_cast<unsigned char>(r[i + 1])))
+          << r;
+  }
+}
+
+TEST(Verdict, AtTwelvePosesTheVerdictNamesTheBadPoseAndItsOpposite) {
+  // Target 5 (index 4) knocked by 30 mg at the 12 poses: the verdict cannot say which of the
+  // pair is off, so it names both, and what to retake first.
+  const int opposite = oppositeOf(4);
+  ASSERT_GE(opposite, 0);
+  std::mt19937_64 rng(81);
+  PoseMaker maker;
+  std::vector<Observation> obs;
+  for (int k = 0; k < kTargetCount; ++k) {
+    obs.push_back(
+        maker.pose(icosahedronTargets()[static_cast<std::size_t>(k)], rng, k == 4 ? 0.030 : 0.0));
+    obs.back().target = k;
+  }
+  const FitOptions fo = realisticOptions();
+  auto fit = fitCalibration(obs, fo);
+  ASSERT_TRUE(fit.ok()) << fit.error().message;
+  const PosesVerdict v = judgePoses(obs, *fit, 1000 * std::sqrt(fit->mse_after_g2), fo, {});
+  ASSERT_FALSE(v.verdict.good_enough);
+  const std::string o = std::to_string(opposite + 1);
+  const std::string a = "Target 5 or its opposite, target " + o + ", is off by about ";
+  const std::string b = " mg: retake target 5; if they still disagree, retake target " + o + ".";
+  const std::string c = "Target " + o + " or its opposite, target 5, is off by about ";
+  const std::string d = " mg: retake target " + o + "; if they still disagree, retake target 5.";
+  bool named = false;
+  for (const std::string& r : v.verdict.reasons)
+    named = named || (r.find(a) == 0 && r.find(b) != std::string::npos) ||
+            (r.find(c) == 0 && r.find(d) != std::string::npos);
+  EXPECT_TRUE(named) << ::testing::PrintToString(v.verdict.reasons);
+  // Named once, as a pair: no second line for the opposite alone.
+  int lines = 0;
+  for (const std::string& r : v.verdict.reasons)
+    lines += r.find("is off by about") != std::string::npos;
+  EXPECT_EQ(lines, 1) << ::testing::PrintToString(v.verdict.reasons);
 }
 
 }  // namespace
