@@ -1,6 +1,8 @@
 // Calibration session (see session.hpp and docs/capture.md).
 #include "core/capture/session.hpp"
 
+#include "core/model/number_text.hpp"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -23,10 +25,24 @@ std::string targetName(int k) {
   return "target " + std::to_string(k + 1);
 }
 
+// A number in words for people, as snprintf(fmt, a) gives it in the "C" locale whatever the
+// process's locale (std::to_chars; printf writes "2,5" under de_DE once setlocale was
+// called): fmt is text with one "%.Nf" (N one digit) and "%%" for a percent sign.
 std::string format(const char* fmt, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, a);
-  return buf;
+  std::string out;
+  for (const char* p = fmt; *p; ++p) {
+    if (*p != '%') {
+      out += *p;
+    } else if (p[1] == '%') {
+      out += '%';
+      ++p;
+    } else {
+      assert(p[1] == '.' && p[2] >= '0' && p[2] <= '9' && p[3] == 'f');
+      appendFixed(out, a, p[2] - '0');
+      p += 3;
+    }
+  }
+  return out;
 }
 
 struct Nearest {
@@ -55,6 +71,8 @@ std::string_view toString(CaptureMode m) {
 
 Session::Session(const SensorIdentity& device, const SessionOptions& options)
     : device_(device), options_(options), detector_(options.stillness, device.input) {
+  // The device profile's per-pose model error, when it gives one, is the sensor's own figure.
+  if (std::isfinite(device.pose_error_g)) options_.fit.pose_model_error_g = device.pose_error_g;
   snapshot_.mode = options_.mode;
   recompute();
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <locale>
 #include <numbers>
 #include <sstream>
 
@@ -200,6 +201,7 @@ std::string describeRankDeficiency(std::span<const Vec3> directions) {
   const std::vector<Vec3> unit = normalised(directions);
   const std::size_t n = unit.size();
   std::ostringstream out;
+  out.imbue(std::locale::classic());  // a '.' whatever std::locale::global says
   if (n < static_cast<std::size_t>(kParameterCount)) {
     out << n << (n == 1 ? " pose gives" : " poses give") << " at most " << n
         << " equations for the 9 parameters: capture at least " << kParameterCount - n

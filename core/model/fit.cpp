@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <locale>
 #include <sstream>
 
 #include <Eigen/Dense>
@@ -610,6 +611,7 @@ Result<FitResult> fitCalibration(std::span<const Observation> observations,
   mean_norm /= static_cast<double>(before.size());
   if (mean_norm < 0.5 || mean_norm > 2.0) {
     std::ostringstream msg;
+    msg.imbue(std::locale::classic());  // a '.' whatever std::locale::global says
     msg << "The readings average |v| = " << mean_norm
         << " rather than about 1 g: are they in g? Give the device's units per g (--scale).";
     r.warnings.push_back(msg.str());

@@ -1,5 +1,7 @@
 #include "core/model/gravity.hpp"
 
+#include "core/model/number_text.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -22,12 +24,9 @@ Result<double> localGravity(double latitude_deg, double altitude_m) {
 
 Status checkGravity(double g_m_s2) {
   if (!(g_m_s2 >= 9.76 && g_m_s2 <= 9.84)) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf,
-                  "Gravity %g m/s² is not a value found on the Earth's surface (9.78 at the "
-                  "equator to 9.83 at the poles): give it in m/s², or give --latitude instead.",
-                  g_m_s2);
-    return Error{buf};
+    return Error{"Gravity " + generalText(g_m_s2, 6) +
+                 " m/s² is not a value found on the Earth's surface (9.78 at the equator to "
+                 "9.83 at the poles): give it in m/s², or give --latitude instead."};
   }
   return Ok{};
 }
