@@ -1,5 +1,6 @@
 // `icocal calibrate`: find the still windows of a raw recording (free poses), fit, report.
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -277,7 +278,15 @@ int runCalibrate(const CalibrateArgs& args) {
   const std::size_t malformed = reader->malformedCount();
   FitOptions fit_options;
   fit_options.method = *method;
-  auto gravity = applyVerdictOptions(args.verdict, fit_options);
+  // A recording by `icocal stream --record` carries its profile's per-pose model error.
+  double profile_pose_error_g = NAN;
+  for (const auto& [key, value] : reader->info().metadata)
+    if (double mg = NAN;
+        key == "pose_error_mg" &&
+        std::from_chars(value.data(), value.data() + value.size(), mg).ec == std::errc{})
+      profile_pose_error_g = mg / 1000.0;
+  PoseErrorSetting pose_error;
+  auto gravity = applyVerdictOptions(args.verdict, fit_options, profile_pose_error_g, &pose_error);
   if (!gravity) {
     std::fprintf(stderr, "icocal calibrate: %s\n", gravity.error().message.c_str());
     return 2;
@@ -333,6 +342,8 @@ int runCalibrate(const CalibrateArgs& args) {
       }
     }
     addVerdictJson(j, verdict, *gravity);
+    j["pose_error_mg"] = pose_error.g * 1000.0;
+    j["pose_error_source"] = pose_error.source;
     if (!result) j["error"] = error;
     if (!hint.empty()) j["hint"] = hint;
     j["windows"] = found.windows.size();
@@ -368,7 +379,11 @@ int runCalibrate(const CalibrateArgs& args) {
     printReport(args, *reader, units, units_note, found, malformed, prior ? &*prior : nullptr,
                 result, error);
     if (result && !hint.empty()) std::printf("\nwarning: %s\n", hint.c_str());
-    if (result) printVerdict(*result, verdict, *gravity);
+    if (result) {
+      std::printf("\nPer-pose model error: %.1f mg (%s)", pose_error.g * 1000.0,
+                  pose_error.source.c_str());
+      printVerdict(*result, verdict, *gravity);
+    }
     if (in_use) printInUse(*in_use, result);
   }
   if (!result) {

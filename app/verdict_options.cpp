@@ -15,10 +15,12 @@ void addVerdictOptions(CLI::App* cmd, VerdictArgs& a) {
   cmd->add_option("--altitude", a.altitude_m,
                   "Altitude in metres with --latitude (free-air correction; default 0)");
   cmd->add_option("--pose-error", a.pose_error_mg,
-                  "Per-pose model error of the sensor, mg (default 2: a MEMS part)");
+                  "Per-pose model error of the sensor, mg (default: a recording's profile "
+                  "figure, else 2, a MEMS part)");
 }
 
-Result<GravitySetting> applyVerdictOptions(const VerdictArgs& a, FitOptions& fit) {
+Result<GravitySetting> applyVerdictOptions(const VerdictArgs& a, FitOptions& fit,
+                                           double profile_pose_error_g, PoseErrorSetting* used) {
   if (a.model == "auto") {
     fit.held.reset();
   } else if (auto held = heldForModel(a.model)) {
@@ -26,9 +28,18 @@ Result<GravitySetting> applyVerdictOptions(const VerdictArgs& a, FitOptions& fit
   } else {
     return Error{"--model must be auto, symmetric-9 or offset-scale-6 (not '" + a.model + "')"};
   }
-  if (!(a.pose_error_mg >= 0.0 && a.pose_error_mg <= 100.0))
-    return Error{"--pose-error must be 0–100 mg (a MEMS part: 1–3)"};
-  fit.pose_model_error_g = a.pose_error_mg / 1000.0;
+  PoseErrorSetting pose;
+  if (!std::isnan(a.pose_error_mg)) {
+    if (!(a.pose_error_mg >= 0.0 && a.pose_error_mg <= 100.0))
+      return Error{"--pose-error must be 0–100 mg (a MEMS part: 1–3)"};
+    pose.g = a.pose_error_mg / 1000.0;
+    pose.source = "given (--pose-error)";
+  } else if (profile_pose_error_g >= 0.0 && profile_pose_error_g <= 0.1) {
+    pose.g = profile_pose_error_g;
+    pose.source = "the sensor profile's, from the recording";
+  }
+  fit.pose_model_error_g = pose.g;
+  if (used) *used = pose;
   GravitySetting g;
   const bool given = std::isfinite(a.gravity_m_s2), located = std::isfinite(a.latitude_deg);
   if (given && located) return Error{"give --gravity or --latitude, not both"};

@@ -48,6 +48,7 @@ void DeviceProfile::describe(DeviceInfo& info) const {
   info.input = inputUnits();
   info.rate_hz = rate_hz;
   info.noise_g = noiseG();
+  info.pose_error_g = pose_error_g;
 }
 
 double DeviceProfile::noiseG() const {
@@ -406,6 +407,10 @@ Result<DeviceProfile> parseProfile(std::string_view json_text, const std::string
     p.noise_density_g = getNumber(doc, "", "noise_ug_per_sqrt_hz", 0.0, false, true) * 1e-6;
     p.bandwidth_hz = getNumber(doc, "", "bandwidth_hz", 0.0, false, true);
     if (p.noise_density_g > 0.01) fail("noise_ug_per_sqrt_hz", "must be at most 10000 µg/√Hz");
+    // Per-pose model error (optional): the datasheet's nonlinearity or a measured figure.
+    p.pose_error_g = getNumber(doc, "", "pose_error_mg", 2.0, false, false) * 1e-3;
+    if (!(p.pose_error_g >= 0.0 && p.pose_error_g <= 0.05))
+      fail("pose_error_mg", "must be 0–50 mg (a MEMS part: 1–3)");
     p.start = parseCommands(doc, "start", p.transport);
     p.stop = parseCommands(doc, "stop", p.transport);
     return p;

@@ -98,6 +98,10 @@ struct DeviceProfile {
   /// µg/√Hz), 0 when unknown, and its bandwidth (Hz; `bandwidth_hz`, default rate_hz / 2).
   double noise_density_g = 0.0;
   double bandwidth_hz = 0.0;
+  /// Per-pose model error of the part (g, profile field `pose_error_mg` in mg): how far a
+  /// still pose misses |A| = 1 beyond its noise (nonlinearity, hysteresis). Default 2 mg
+  /// (kDefaultPoseModelErrorG, a MEMS part); the verdict's outlier test and weights use it.
+  double pose_error_g = 0.002;
   std::vector<DeviceCommand> start;
   std::vector<DeviceCommand> stop;
 
@@ -105,7 +109,8 @@ struct DeviceProfile {
   InputUnits inputUnits() const;
   /// White noise per axis at rate_hz (g rms): density × √bandwidth; 0 when unknown.
   double noiseG() const;
-  /// Fills what the profile says of a device: profile name, units, input units, rate, noise.
+  /// Fills what the profile says of a device: profile name, units, input units, rate, noise,
+  /// per-pose model error.
   void describe(DeviceInfo& info) const;
 };
 

@@ -58,6 +58,8 @@ Result<CsvRecorder> CsvRecorder::create(const std::string& path, const DeviceInf
                generalText(device.input.zero.z(), 9).c_str());
   std::fprintf(f, "# range_g: %s\n", generalText(device.input.range_g, 9).c_str());
   std::fprintf(f, "# rate_hz: %s\n", generalText(device.rate_hz, 9).c_str());
+  if (std::isfinite(device.pose_error_g))  // the profile's, for `icocal calibrate`'s verdict
+    std::fprintf(f, "# pose_error_mg: %s\n", generalText(device.pose_error_g * 1000.0, 6).c_str());
   std::fprintf(f, with_temperature ? "t,x,y,z,temp,flags\n" : "t,x,y,z,flags\n");
   if (std::ferror(f))
     return Error{"cannot write recording '" + path + "': " + std::strerror(errno)};
@@ -163,6 +165,8 @@ RecordingHeader readRecordingHeader(std::istream& in) {
       info.input.range_g = value == "inf" ? INFINITY : number;
     } else if (key == "rate_hz" && toDouble(value, number) && number > 0.0) {
       info.rate_hz = number;
+    } else if (key == "pose_error_mg" && toDouble(value, number) && number >= 0.0) {
+      info.pose_error_g = number / 1000.0;
     } else if (key == "zero") {
       std::istringstream parts(value);
       std::string part;

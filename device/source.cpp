@@ -59,6 +59,7 @@ SensorIdentity DeviceInfo::identity() const {
   id.input = input;
   id.rate_hz = rate_hz;
   id.noise_g = noise_g;
+  id.pose_error_g = pose_error_g;
   return id;
 }
 

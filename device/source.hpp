@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -58,6 +59,7 @@ struct DeviceInfo {
   double rate_hz = 100.0;        ///< nominal output data rate
   InputUnits input;              ///< nominal sensitivity (units per g), zero (units), range (g)
   double noise_g = 0.0;          ///< white noise per axis at rate_hz (g rms), 0 when unknown
+  double pose_error_g = NAN;     ///< per-pose model error (g), from the profile; NaN unknown
 
   /// The identity the calibration file and the session record.
   SensorIdentity identity() const;

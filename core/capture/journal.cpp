@@ -197,7 +197,8 @@ json toJson(const SensorIdentity& d) {
               {"zero", vec3(d.input.zero)},
               {"range_g", number(d.input.range_g)},
               {"rate_hz", number(d.rate_hz)},
-              {"noise_g", d.noise_g}};
+              {"noise_g", d.noise_g},
+              {"pose_error_g", number(d.pose_error_g)}};
 }
 
 Result<SensorIdentity> sensorIdentityFromJson(const json& j) {
@@ -226,6 +227,9 @@ Result<SensorIdentity> sensorIdentityFromJson(const json& j) {
   auto noise = getNumber(j, p, "noise_g", 0.0, false, 0.0, 1.0);
   if (!noise) return noise.error();
   d.noise_g = *noise;
+  auto pose_error = getNumber(j, p, "pose_error_g", NAN, false, 0.0, 0.1);  // older: none
+  if (!pose_error) return pose_error.error();
+  d.pose_error_g = *pose_error;
   d.input.sensitivity = *sens;
   d.input.zero = *zero;
   d.input.range_g = *range;

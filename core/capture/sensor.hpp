@@ -1,6 +1,7 @@
 // Who a calibration belongs to: the identity and nominal units of the sensor.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -22,6 +23,9 @@ struct SensorIdentity {
   /// White noise per axis at rate_hz (g rms), from the device profile; 0 when unknown. It
   /// sets the default stillness threshold (stillnessFor(), core/capture/stillness.hpp).
   double noise_g = 0.0;
+  /// Per-pose model error (g) from the device profile (`pose_error_mg`); NaN when unknown.
+  /// The session's fit and verdict use it in place of SessionOptions' default (2 mg).
+  double pose_error_g = NAN;
 };
 
 }  // namespace icocal

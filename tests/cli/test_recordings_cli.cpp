@@ -82,6 +82,67 @@ TEST_F(RecordingsCli, ShortHoldsAreFoundWithTheRecordingDefault) {
   EXPECT_NE(text.out.find("held ≥ 1.0 s): 12"), std::string::npos) << text.out;
 }
 
+// Issue 10: the model has no temperature term, so a session whose poses span more than 2 °C
+// gets a warning, in the text and in --json (and its span either way).
+TEST_F(RecordingsCli, CalibrateWarnsWhenThePosesSpanMoreThanTwoDegrees) {
+  const auto warmingBy = [](double c_per_s) {
+    return [c_per_s](std::FILE* f, const Sample& s) {
+      std::fprintf(f, "%.3f,%.0f,%.0f,%.0f,%.2f\n", s.t, s.axes[0], s.axes[1], s.axes[2],
+                   20.0 + c_per_s * s.t);
+    };
+  };
+  // 54 s of tour: 0.06 °C/s spans about 3 °C over the holds, 0.02 °C/s about 1 °C.
+  const std::string warm = writeTour("warm.csv", 3.0, "t,x,y,z,temperature\n", warmingBy(0.06));
+  const std::string steady = writeTour("steady.csv", 3.0, "t,x,y,z,temperature\n", warmingBy(0.02));
+  ProcessResult r;
+  auto j = calibrateJson("--scale 256 --input " + warm, &r);
+  ASSERT_EQ(r.status, 0) << r.err << r.out;
+  const double span = j["temperature_span_c"].get<double>();
+  EXPECT_GT(span, 2.5);
+  EXPECT_LT(span, 3.3);
+  const auto& reasons = j["verdict"]["reasons"];
+  ASSERT_FALSE(reasons.empty());
+  const std::string last = reasons.back().get<std::string>();
+  EXPECT_NE(last.find("Warning: the temperature changed by "), std::string::npos) << last;
+  EXPECT_NE(last.find("(more than 2.0 °C)"), std::string::npos) << last;
+  const ProcessResult text = icocal("calibrate --scale 256 --input " + warm);
+  EXPECT_NE(text.out.find("Temperature span: "), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("Warning: the temperature changed by"), std::string::npos) << text.out;
+  j = calibrateJson("--scale 256 --input " + steady, &r);
+  ASSERT_EQ(r.status, 0) << r.err << r.out;
+  EXPECT_LT(j["temperature_span_c"].get<double>(), 1.2);
+  for (const auto& reason : j["verdict"]["reasons"])
+    EXPECT_EQ(reason.get<std::string>().find("temperature changed"), std::string::npos) << reason;
+}
+
+// Issue 10: a recording of a profiled device carries the profile's per-pose model error
+// (`# pose_error_mg:`, written by `stream --record`); calibrate's verdict uses it unless
+// --pose-error says otherwise, and says which.
+TEST_F(RecordingsCli, CalibrateTakesThePoseErrorFromTheRecordingUnlessGiven) {
+  const std::string profiled =
+      writeTour("profiled.csv", 3.0, "# pose_error_mg: 3.5\nt,x,y,z\n", secondsRow);
+  const std::string plain = writeTour("plain.csv", 3.0, "t,x,y,z\n", secondsRow);
+  ProcessResult r;
+  auto j = calibrateJson("--scale 256 --input " + profiled, &r);
+  ASSERT_EQ(r.status, 0) << r.err << r.out;
+  EXPECT_DOUBLE_EQ(j["pose_error_mg"].get<double>(), 3.5);
+  EXPECT_EQ(j["pose_error_source"], "the sensor profile's, from the recording");
+  const auto profiled_se = j["stderr"][6].get<double>();
+  j = calibrateJson("--scale 256 --pose-error 1 --input " + profiled, &r);
+  ASSERT_EQ(r.status, 0) << r.err << r.out;
+  EXPECT_DOUBLE_EQ(j["pose_error_mg"].get<double>(), 1.0);
+  EXPECT_EQ(j["pose_error_source"], "given (--pose-error)");
+  // The same poses weighted with 1 mg instead of 3.5 mg of model error: smaller SEs.
+  EXPECT_LT(j["stderr"][6].get<double>(), profiled_se);
+  j = calibrateJson("--scale 256 --input " + plain, &r);
+  ASSERT_EQ(r.status, 0) << r.err << r.out;
+  EXPECT_DOUBLE_EQ(j["pose_error_mg"].get<double>(), 2.0);
+  EXPECT_EQ(j["pose_error_source"], "default for a MEMS part");
+  const ProcessResult text = icocal("calibrate --scale 256 --input " + profiled);
+  EXPECT_NE(text.out.find("Per-pose model error: 3.5 mg (the sensor profile's"), std::string::npos)
+      << text.out;
+}
+
 // Issue 11 item 2: x,y,z only; the rate makes the time.
 TEST_F(RecordingsCli, XyzFileCalibratesWithItsRate) {
   const std::string in = writeTour("xyz.csv", 3.0, "x,y,z\n", [](std::FILE* f, const Sample& s) {

@@ -1,13 +1,18 @@
 // Device profiles: the shipped ones load, and bad files are refused naming the field.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
+#include "core/capture/session.hpp"
 #include "device/profile.hpp"
+#include "device/source.hpp"
 
 namespace icocal {
 namespace {
@@ -105,6 +110,9 @@ TEST(Profiles, BadProfilesAreRefusedNamingTheField) {
       {"bad hex", [](auto& j) { j["start"][0]["data"] = "02 0z"; }, "`start[0].data`"},
       {"odd hex", [](auto& j) { j["start"][0]["data"] = "021"; }, "`start[0].data`"},
       {"report length 0", [](auto& j) { j["report"]["length"] = 0; }, "`report.length`"},
+      {"pose error 60 mg", [](auto& j) { j["pose_error_mg"] = 60; }, "`pose_error_mg` must be"},
+      {"negative pose error", [](auto& j) { j["pose_error_mg"] = -1; }, "`pose_error_mg`"},
+      {"pose error text", [](auto& j) { j["pose_error_mg"] = "2 mg"; }, "`pose_error_mg`"},
   };
   for (const BadCase& c : cases) {
     nlohmann::json j = good;
@@ -115,6 +123,39 @@ TEST(Profiles, BadProfilesAreRefusedNamingTheField) {
     EXPECT_NE(p.error().message.find(c.field), std::string::npos)
         << c.what << ": " << p.error().message;
   }
+}
+
+// The per-pose model error: 2 mg unless the profile says, and it reaches the identity the
+// session and its verdict use.
+TEST(Profiles, PoseErrorDefaultsToTwoMgAndTravelsToTheSessionIdentity) {
+  nlohmann::json j = nlohmann::json::parse(readFile(kProfiles + "/icocal-mu-imu-hid.json"));
+  j.erase("pose_error_mg");
+  auto p = parseProfile(j.dump(), "default.json");
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  EXPECT_DOUBLE_EQ(p->pose_error_g, 0.002);
+  j["pose_error_mg"] = 3.5;
+  p = parseProfile(j.dump(), "worse.json");
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  EXPECT_DOUBLE_EQ(p->pose_error_g, 0.0035);
+  DeviceInfo info;
+  EXPECT_TRUE(std::isnan(info.pose_error_g));  // no profile: unknown, the session's default
+  p->describe(info);
+  EXPECT_DOUBLE_EQ(info.pose_error_g, 0.0035);
+  const SensorIdentity id = info.identity();
+  EXPECT_DOUBLE_EQ(id.pose_error_g, 0.0035);
+  Session session(id);
+  EXPECT_DOUBLE_EQ(session.options().fit.pose_model_error_g, 0.0035);
+  // The journal keeps it: a reopened session judges with the same figure.
+  const std::filesystem::path journal =
+      std::filesystem::temp_directory_path() / ("icocal-pose-error-" + std::to_string(::getpid()));
+  std::filesystem::remove(journal);
+  ASSERT_TRUE(session.startJournal(journal.string()).ok());
+  auto reopened = Session::reopen(journal.string());
+  std::filesystem::remove(journal);
+  ASSERT_TRUE(reopened.ok()) << reopened.error().message;
+  EXPECT_DOUBLE_EQ(reopened->options().fit.pose_model_error_g, 0.0035);
+  EXPECT_DOUBLE_EQ(reopened->device().pose_error_g, 0.0035);
+  EXPECT_DOUBLE_EQ(Session(SensorIdentity{}).options().fit.pose_model_error_g, 0.002);
 }
 
 TEST(Profiles, NotJsonAndMissingFilesAreClearErrors) {
