@@ -56,10 +56,7 @@ int runInfo(const std::string& path) {
                   1000 * t.stderr_g_per_c(i));
     std::printf("  T0  = %9.2f °C (reference temperature)\n", t.reference_c);
   }
-  if (f.gravity.set)
-    std::printf("Gravity     %.5f m/s² (%s), output in %s\n", f.gravity.g_m_s2,
-                f.gravity.source.c_str(),
-                f.gravity.output_in_standard_g ? "standard g" : "local g");
+  std::printf("Gravity     %s\n", gravityText(f).c_str());
   for (const CalibrationSource& src : f.sources) {
     std::printf("Source      %s: %s, %zu %s", src.kind.c_str(), src.input.c_str(), src.observations,
                 src.kind == "desk" ? "poses" : "still epochs");

@@ -1,5 +1,7 @@
 #include "core/files/calibration_file.hpp"
 
+#include "core/model/number_text.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -285,6 +287,8 @@ CalibrationFile fromJsonOrThrow(const Json& doc) {
                        "is \"" + output + "\"; expected \"local g\" or \"standard g\""};
     f.gravity.output_in_standard_g = output == "standard g";
     text(member(gj, "gravity", "note"), "gravity.note");
+  } else {
+    f.gravity_recorded = false;
   }
   const Json& names = requireArray(member(doc, "", "parameters"), "parameters", kParameterCount);
   for (std::size_t i = 0; i < std::size_t(kParameterCount); ++i)
@@ -560,6 +564,18 @@ void pretty(const Json& j, int depth, std::string& out) {
 }
 
 }  // namespace
+
+std::string gravityText(const CalibrationFile& f) {
+  const std::string standard = fixedText(kStandardGravity, 5) + " m/s²";
+  if (!f.gravity_recorded)
+    return "not recorded: standard g assumed (" + standard + "; a file of icocal before 0.4)";
+  const std::string output =
+      f.gravity.output_in_standard_g ? "output in standard g" : "output in units of local g";
+  if (!f.gravity.set)
+    return "not set: standard g assumed (" + standard + "); " + output +
+           " (give --latitude or --gravity when calibrating)";
+  return fixedText(f.gravity.g_m_s2, 5) + " m/s² (" + f.gravity.source + "); " + output;
+}
 
 std::string formatCalibrationFile(const CalibrationFile& f) {
   std::string out;

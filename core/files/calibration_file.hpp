@@ -72,6 +72,9 @@ struct CalibrationFile {
   /// The local gravity the calibration was made under: calibrated output is in units of it
   /// (|A| = 1 local g); multiply by gravity.g_m_s2 for m/s².
   GravitySetting gravity;
+  /// False for a file without the "gravity" key (icocal before 0.4): gravity then is the
+  /// default (standard g, not set) and was never recorded.
+  bool gravity_recorded = true;
 
   /// The calibration A = S (V + O).
   const Calibration& calibration() const { return fit.calibration; }
@@ -100,6 +103,11 @@ Result<CalibrationFile> makeCalibrationFile(const SensorIdentity& sensor, const 
 nlohmann::ordered_json calibrationFileToJson(const CalibrationFile& file);
 /// The file's text: the JSON document, indented, ending in a newline.
 std::string formatCalibrationFile(const CalibrationFile& file);
+
+/// The gravity a file used, in one line for people (`icocal info`, the report): "9.81920 m/s²
+/// (WGS-84 …); output in local g", or that it was not set (standard g assumed), or, for a file
+/// of older icocal, "not recorded: standard g assumed". Locale-free numbers.
+std::string gravityText(const CalibrationFile& file);
 
 /// Reads a record from a JSON document, checking every field. `source` names it in messages.
 Result<CalibrationFile> calibrationFileFromJson(const nlohmann::ordered_json& doc,

@@ -113,6 +113,7 @@ std::string deviceHtml(const CalibrationFile& f) {
                                            : std::string()) +
           format(", %g Hz", id.rate_hz));
   row(h, "Calibrated", esc(f.created) + " (UTC)");
+  row(h, "Gravity", esc(gravityText(f)));
   h += "</table>\n</section>\n";
 
   return h;

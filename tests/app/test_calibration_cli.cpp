@@ -219,6 +219,10 @@ TEST_F(CalibrationCli, InfoValidatesAndSummarises) {
   EXPECT_NE(r.out.find("VID:PID 0483:5750"), std::string::npos);
   EXPECT_NE(r.out.find("Oz  =   120.400 ± 0.250 mg"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("D-efficiency 99.87 %"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Gravity     9.81910 m/s² (WGS-84 normal gravity at latitude 60.0000°, "
+                       "altitude 0 m); output in units of local g"),
+            std::string::npos)
+      << r.out;
   std::string text = slurp(kGolden);
   const std::size_t at = text.find("[1.0123, 0.0021, -0.0012]");
   ASSERT_NE(at, std::string::npos);
@@ -228,6 +232,40 @@ TEST_F(CalibrationCli, InfoValidatesAndSummarises) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("invalid"), std::string::npos);
   EXPECT_NE(r.err.find("'S' is not symmetric"), std::string::npos) << r.err;
+}
+
+// `info` always says which gravity a file used: recorded, not set, or (older files) not
+// recorded at all; the report has the same line.
+TEST_F(CalibrationCli, InfoSaysTheGravityOfEveryFile) {
+  const std::string golden = slurp(kGolden);
+  const std::size_t from = golden.find("  \"gravity\": {");
+  const std::size_t to = golden.find("  \"parameters\"");
+  ASSERT_NE(from, std::string::npos);
+  ASSERT_NE(to, std::string::npos);
+  std::string old_file = golden;
+  old_file.erase(from, to - from);  // a file of icocal before 0.4
+  std::ofstream(path("old.icocal.json")) << old_file;
+  auto r = icocal("info " + path("old.icocal.json"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("Gravity     not recorded: standard g assumed (9.80665 m/s²"),
+            std::string::npos)
+      << r.out;
+  std::string unset = golden;
+  const std::size_t set_at = unset.find("\"set\": true");
+  ASSERT_NE(set_at, std::string::npos);
+  unset.replace(set_at, 11, "\"set\": false");
+  std::ofstream(path("unset.icocal.json")) << unset;
+  r = icocal("info " + path("unset.icocal.json"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("Gravity     not set: standard g assumed (9.80665 m/s²); output in units "
+                       "of local g"),
+            std::string::npos)
+      << r.out;
+  // The report has the same line, one row.
+  r = icocal("report --cal " + path("old.icocal.json") + " --out " + path("old.html"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(slurp(path("old.html")).find("<tr><th>Gravity</th><td>not recorded: standard g"),
+            std::string::npos);
 }
 
 TEST_F(CalibrationCli, ExportWritesHeaderAndObservations) {
@@ -265,6 +303,9 @@ TEST_F(CalibrationCli, ReportLoadsInHeadlessChromiumAndPrintsToPdf) {
   EXPECT_NE(page.find("ADXL345 wrist &quot;left&quot;"), std::string::npos);
   EXPECT_NE(page.find("2026-12-13T05:30:00Z"), std::string::npos);
   EXPECT_NE(page.find("Verdict: good enough"), std::string::npos);
+  EXPECT_NE(page.find("<tr><th>Gravity</th><td>9.81910 m/s² (WGS-84 normal gravity at latitude "
+                      "60.0000°, altitude 0 m); output in units of local g</td></tr>"),
+            std::string::npos);
 
   const std::string flags =
       " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "

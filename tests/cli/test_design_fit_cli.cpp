@@ -168,5 +168,28 @@ TEST_F(Cli, MissingFileAndBadOptionsAreRefused) {
   EXPECT_NE(r.err.find("--scale"), std::string::npos) << r.err;
 }
 
+// `icocal demo` with the simulator's imperfections: a per-pose model error well above the 2 mg
+// the session assumes shows in the scatter (χ²/dof), so the standard errors grow; the runs are
+// seeded (the same output twice).
+TEST_F(Cli, DemoWithAPoseErrorAndCorrelatedNoiseReportsLargerStandardErrors) {
+  const auto oxStderr = [](const std::string& out) -> double {
+    const std::size_t at = out.find("  Ox ");
+    EXPECT_NE(at, std::string::npos) << out;
+    if (at == std::string::npos) return NAN;
+    const std::size_t pm = out.find("± ", at);
+    return std::stod(out.substr(pm + std::string("± ").size(), 12));
+  };
+  const ProcessResult ideal = icocal("demo --seed 3");
+  const std::string args = "demo --seed 3 --pose-error 10 --noise-correlation 0.1";
+  const ProcessResult rough = icocal(args);
+  ASSERT_TRUE(ideal.status == 0 || ideal.status == 1) << ideal.err;
+  ASSERT_TRUE(rough.status == 0 || rough.status == 1) << rough.err;
+  EXPECT_NE(rough.out.find("Verdict: "), std::string::npos) << rough.out;
+  EXPECT_GT(oxStderr(rough.out), 2.0 * oxStderr(ideal.out)) << ideal.out << rough.out;
+  EXPECT_EQ(icocal(args).out, rough.out);
+  EXPECT_EQ(icocal("demo --pose-error -1").status, 2);
+  EXPECT_EQ(icocal("demo --noise-correlation 20").status, 2);
+}
+
 }  // namespace
 }  // namespace icocal
