@@ -362,6 +362,7 @@ TEST(CorrelatedNoise, StandardErrorsOfAr1NoiseMatchTheMonteCarloSpread) {
   tour.tilt_error_deg = 3.0;
   const int trials = 300;
   Params sum = Params::Zero(), sum2 = Params::Zero(), se = Params::Zero();
+  double chi2_per_dof = 0.0;
   const Params p0 = sensor.truth.toParams();
   for (int trial = 0; trial < trials; ++trial) {
     tour.seed = 1000 + static_cast<std::uint64_t>(trial);
@@ -380,7 +381,15 @@ TEST(CorrelatedNoise, StandardErrorsOfAr1NoiseMatchTheMonteCarloSpread) {
     sum += dp;
     sum2 += dp.cwiseAbs2();
     se += fit->standard_errors;
+    chi2_per_dof += fit->chi2 / fit->dof;
   }
+  // The poses' own covariances are nearly right: χ²/dof is 1.74 on average (measured; the
+  // lag-1 estimate from ~250 samples with only ~15 independent ones still leaves each pose's
+  // variance 1.7× low, and max(1, χ²/dof) covers the rest). Without the effective sample size
+  // it is about 19, and the SE ratio below alone would not show it: max(1, χ²/dof) would widen
+  // white-noise SEs by the same 4.4×.
+  EXPECT_GT(chi2_per_dof / trials, 1.0);
+  EXPECT_LT(chi2_per_dof / trials, 2.5);
   const Params mean = sum / trials;
   const Params spread = ((sum2 / trials - mean.cwiseAbs2()) * trials / (trials - 1.0)).cwiseSqrt();
   const Params reported = se / trials;
