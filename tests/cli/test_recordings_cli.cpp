@@ -80,6 +80,10 @@ TEST_F(RecordingsCli, ShortHoldsAreFoundWithTheRecordingDefault) {
   // The text report says which hold it used.
   const ProcessResult text = icocal("calibrate --scale 256 --input " + in);
   EXPECT_NE(text.out.find("held ≥ 1.0 s): 12"), std::string::npos) << text.out;
+  // And the gravity it used, saying once that the output is in units of local g.
+  const std::size_t first = text.out.find("units of local g");
+  ASSERT_NE(first, std::string::npos) << text.out;
+  EXPECT_EQ(text.out.find("units of local g", first + 1), std::string::npos) << text.out;
 }
 
 // Issue 10: the model has no temperature term, so a session whose poses span more than 2 °C
