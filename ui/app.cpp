@@ -412,11 +412,15 @@ void App::frame() {
   }
   glDisable(GL_SCISSOR_TEST);
   for (const ViewBlit& b : state_.view_blits) {
+    // Pixel for pixel from the view's top-left corner: the image was drawn at the view's size
+    // in pixels, and a multisampled image (the device view) resolves only at its own size.
     int x, y, w, h;
     toPixels(b.rect, x, y, w, h);
+    const int top = y + h;
     glBindFramebuffer(GL_READ_FRAMEBUFFER, b.framebuffer);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-    glBlitFramebuffer(0, 0, b.width, b.height, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBlitFramebuffer(0, 0, b.width, b.height, x, top - b.height, x + b.width, top,
+                      GL_COLOR_BUFFER_BIT, GL_NEAREST);
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   state_.view_blits.clear();

@@ -104,6 +104,11 @@ RenderedImage OffscreenTarget::end() {
   return {static_cast<std::uintptr_t>(texture_), resolve_fbo_, width_, height_};
 }
 
+RenderedImage OffscreenTarget::endUnresolved() {
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  return {static_cast<std::uintptr_t>(texture_), msaa_fbo_, width_, height_};
+}
+
 GpuMesh::~GpuMesh() {
   if (ibo_) glDeleteBuffers(1, &ibo_);
   if (vbo_) glDeleteBuffers(1, &vbo_);
@@ -369,7 +374,9 @@ RenderedImage GlRenderer::renderDevice(const DeviceScene& scene, int width, int 
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
   glDisable(GL_DEPTH_TEST);
-  device_image_ = device_target_.end();
+  // The device moves in a trembling hand: drawn anew nearly every frame, so the window's blit
+  // resolves it (docs/gui.md, Performance).
+  device_image_ = device_target_.endUnresolved();
   return device_image_;
 }
 

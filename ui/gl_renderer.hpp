@@ -23,6 +23,10 @@ class OffscreenTarget {
   void begin(int width, int height, int samples);
   /// Resolves the multisampled image into the texture and unbinds.
   RenderedImage end();
+  /// Unbinds and gives the multisampled image itself as the framebuffer to blit from: the
+  /// window's blit then resolves it, one pass instead of two for an image drawn anew each
+  /// frame (its texture is not filled).
+  RenderedImage endUnresolved();
 
  private:
   void release();
