@@ -315,9 +315,8 @@ int runCalibrate(const CalibrateArgs& args) {
   const FitResult* result = fit ? &fit.value() : nullptr;
   PosesVerdict verdict;
   if (result) {
-    VerdictThresholds thresholds;
-    // The prior's temperature term moves every pose to its T0: no drift left to warn of.
-    if (prior && prior->base.has_temperature) thresholds.max_temperature_span_c = INFINITY;
+    const VerdictThresholds thresholds =
+        prior ? thresholdsWithBase(VerdictThresholds{}, prior->base) : VerdictThresholds{};
     verdict = judgePoses(fitted, *result, 1000.0 * std::sqrt(result->mse_after_g2), fit_options,
                          thresholds, bouts);
   } else {

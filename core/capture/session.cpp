@@ -301,19 +301,8 @@ void Session::forgetRecording() {
 }
 
 std::vector<Observation> Session::fittedObservations() const {
-  std::vector<Observation> all;
-  if (recording_) all = recording_->bouts;
-  all.insert(all.end(), observations_.begin(), observations_.end());
-  // The bouts are at the recording's reference temperature T0; so are the desk poses that
-  // carry a temperature, through the same term: v + K (T − T0).
-  if (recording_ && recording_->has_temperature) {
-    for (std::size_t i = recording_->bouts.size(); i < all.size(); ++i) {
-      Observation& o = all[i];
-      if (std::isfinite(o.temperature))
-        o.mean += recording_->k_g_per_c * (o.temperature - recording_->reference_c);
-    }
-  }
-  return all;
+  if (!recording_) return observations_;
+  return combinedObservations(*recording_, observations_);
 }
 
 void Session::recompute() {
@@ -487,11 +476,9 @@ void Session::judge() {
     return;
   }
   const std::size_t bouts = recording_ ? recording_->bouts.size() : 0;
-  VerdictThresholds thresholds = options_.verdict;
-  // The recording's temperature term moves every pose to its T0: no drift left to warn of.
-  if (recording_ && recording_->has_temperature) thresholds.max_temperature_span_c = INFINITY;
-  PosesVerdict pv = judgePoses(recording_ ? fittedObservations() : observations_, *s.fit,
-                               s.residual_rms_mg, options_.fit, thresholds, bouts);
+  PosesVerdict pv = judgePoses(
+      fittedObservations(), *s.fit, s.residual_rms_mg, options_.fit,
+      recording_ ? thresholdsWithBase(options_.verdict, *recording_) : options_.verdict, bouts);
   s.outlier_test = pv.outliers;
   for (std::size_t i = 0; i < s.poses.size() && bouts + i < pv.outliers.poses.size(); ++i) {
     const PoseCheck& c = pv.outliers.poses[bouts + i];
@@ -542,6 +529,30 @@ std::string poseName(std::span<const Observation> poses, std::size_t i, bool cap
 }
 
 }  // namespace
+
+void moveToReferenceTemperature(const RecordingBase& base, std::span<Observation> observations,
+                                bool to_reference) {
+  if (!base.has_temperature) return;
+  const double sign = to_reference ? 1.0 : -1.0;
+  for (Observation& o : observations) {
+    if (std::isfinite(o.temperature))
+      o.mean += sign * base.k_g_per_c * (o.temperature - base.reference_c);
+  }
+}
+
+std::vector<Observation> combinedObservations(const RecordingBase& base,
+                                              std::span<const Observation> desk) {
+  std::vector<Observation> all = base.bouts;
+  const std::size_t first_desk = all.size();
+  all.insert(all.end(), desk.begin(), desk.end());
+  moveToReferenceTemperature(base, std::span(all).subspan(first_desk));
+  return all;
+}
+
+VerdictThresholds thresholdsWithBase(VerdictThresholds thresholds, const RecordingBase& base) {
+  if (base.has_temperature) thresholds.max_temperature_span_c = INFINITY;
+  return thresholds;
+}
 
 double temperatureSpan(std::span<const Observation> poses) {
   double lo = INFINITY, hi = -INFINITY;

@@ -141,6 +141,19 @@ struct RecordingBase {
   Vec3 k_stderr_g_per_c = Vec3::Zero();  ///< …and the standard errors of K
 };
 
+/// Moves observations to the base's reference temperature with its term, v + K (T − T0), or
+/// (`to_reference` false) back to as read, v − K (T − T0). Those without a temperature, and
+/// all of them when the base has no term, are left as they are.
+void moveToReferenceTemperature(const RecordingBase& base, std::span<Observation> observations,
+                                bool to_reference = true);
+/// What a fit on a base uses: its bouts (already at T0), then the `desk` poses as read, moved
+/// to T0 like the bouts.
+std::vector<Observation> combinedObservations(const RecordingBase& base,
+                                              std::span<const Observation> desk);
+/// The thresholds for judging a fit on `base`: with its temperature term every pose is at T0,
+/// so there is no temperature drift to warn of.
+VerdictThresholds thresholdsWithBase(VerdictThresholds thresholds, const RecordingBase& base);
+
 /// Counters of samples seen by the session.
 struct SampleCounters {
   std::uint64_t received = 0;  ///< samples fed

@@ -2,23 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "core/model/autocal_fit.hpp"
 #include "core/model/design.hpp"
+#include "core/model/number_text.hpp"
 
 namespace icocal {
 
 namespace {
-
-std::string fixedText(double v, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
-  return buffer;
-}
 
 std::string fileName(const std::string& path) {
   return std::filesystem::path(path).filename().string();
@@ -36,15 +30,6 @@ std::vector<int> topUpTargets(const DeskTopUp& top_up) {
       targets.push_back(k);
   }
   return targets;
-}
-
-/// Moves each bout to the reference temperature (sign +1: v + K (T − T0)) or back (−1).
-void shiftTemperature(const RecordingBase& base, std::span<Observation> bouts, double sign) {
-  if (!base.has_temperature) return;
-  for (Observation& o : bouts) {
-    if (std::isfinite(o.temperature))
-      o.mean += sign * base.k_g_per_c * (o.temperature - base.reference_c);
-  }
 }
 
 std::string summaryOf(const RecordingBase& base) {
@@ -67,7 +52,7 @@ std::string summaryOf(const RecordingBase& base) {
 /// T0, the design's D-efficiency, the desk top-up and the summary.
 void completeBase(RecordingOutcome& out) {
   RecordingBase& b = out.base;
-  shiftTemperature(b, b.bouts, +1.0);
+  moveToReferenceTemperature(b, b.bouts);
   std::vector<Vec3> directions;
   for (const Observation& o : b.bouts) directions.push_back(o.mean);
   const DeskTopUp top_up = suggestDeskTopUp(directions);
@@ -158,21 +143,12 @@ Result<RecordingOutcome> readRecordingBase(const std::string& path,
   return outcomeFromReport(*report);
 }
 
-std::vector<Observation> combinedObservations(const RecordingBase& base,
-                                              std::span<const Observation> desk) {
-  std::vector<Observation> all = base.bouts;
-  const std::size_t first_desk = all.size();
-  all.insert(all.end(), desk.begin(), desk.end());
-  shiftTemperature(base, std::span(all).subspan(first_desk), +1.0);
-  return all;
-}
-
 Result<CalibrationFile> makeCombinedCalibrationFile(const SensorIdentity& sensor,
                                                     const FitResult& fit, const RecordingBase& base,
                                                     std::span<const Observation> desk,
                                                     const std::string& desk_input) {
   std::vector<Observation> observations = base.bouts;
-  shiftTemperature(base, observations, -1.0);
+  moveToReferenceTemperature(base, observations, /*to_reference=*/false);
   observations.insert(observations.end(), desk.begin(), desk.end());  // already as read
   auto file = makeCalibrationFile(sensor, fit, observations);
   if (!file) return file.error();

@@ -36,12 +36,6 @@ Result<RecordingOutcome> outcomeFromCalibrationFile(const CalibrationFile& file,
 Result<RecordingOutcome> readRecordingBase(const std::string& path,
                                            const std::function<bool(double)>& progress = {});
 
-/// What to fit: `base`'s bouts, then the `desk` poses as read, those with a temperature moved
-/// to the recording's T0 like the bouts (v + K (T − T0)). Session::fittedObservations does
-/// the same for the app.
-std::vector<Observation> combinedObservations(const RecordingBase& base,
-                                              std::span<const Observation> desk);
-
 /// The calibration file of a fit of combinedObservations(base, desk) (the order of
 /// fit.residuals_g): every observation as it was read (the temperature correction undone,
 /// the recording's temperature term in the file, which gives the same residuals), and both
