@@ -71,10 +71,7 @@ void printVerdict(const FitResult& fit, const PosesVerdict& v, const GravitySett
     for (const std::string& n : heldNames(fit.held)) names += (names.empty() ? "" : ", ") + n;
     std::printf(" (%s held at 0: not calibrated)", names.c_str());
   }
-  // The default source already says the output is in units of local g: not twice.
-  const bool says_output = g.source.find("units of local g") != std::string::npos;
-  std::printf("\nLocal gravity: %.5f m/s², %s%s\n", g.g_m_s2, g.source.c_str(),
-              says_output ? "" : "; calibrated output is in units of local g");
+  std::printf("\nLocal gravity: %s\n", gravitySettingText(g).c_str());
   if (std::isfinite(v.temperature_span_c))
     std::printf("Temperature span: %.1f °C over the poses\n", v.temperature_span_c);
   std::printf("\nVerdict: %s\n", v.verdict.good_enough ? "good enough" : "not yet");

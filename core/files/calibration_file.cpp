@@ -566,15 +566,10 @@ void pretty(const Json& j, int depth, std::string& out) {
 }  // namespace
 
 std::string gravityText(const CalibrationFile& f) {
-  const std::string standard = fixedText(kStandardGravity, 5) + " m/s²";
   if (!f.gravity_recorded)
-    return "not recorded: standard g assumed (" + standard + "; a file of icocal before 0.4)";
-  const std::string output =
-      f.gravity.output_in_standard_g ? "output in standard g" : "output in units of local g";
-  if (!f.gravity.set)
-    return "not set: standard g assumed (" + standard + "); " + output +
-           " (give --latitude or --gravity when calibrating)";
-  return fixedText(f.gravity.g_m_s2, 5) + " m/s² (" + f.gravity.source + "); " + output;
+    return "not recorded: standard g assumed (" + fixedText(kStandardGravity, 5) +
+           " m/s²; a file of icocal before 0.4)";
+  return gravitySettingText(f.gravity);
 }
 
 std::string formatCalibrationFile(const CalibrationFile& f) {

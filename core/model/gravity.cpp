@@ -1,10 +1,10 @@
 #include "core/model/gravity.hpp"
 
-#include "core/model/number_text.hpp"
-
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+
+#include "core/model/number_text.hpp"
 
 namespace icocal {
 
@@ -29,6 +29,15 @@ Status checkGravity(double g_m_s2) {
                  "9.83 at the poles): give it in m/s², or give --latitude instead."};
   }
   return Ok{};
+}
+
+std::string gravitySettingText(const GravitySetting& g) {
+  const std::string output =
+      g.output_in_standard_g ? "output in standard g" : "output in units of local g";
+  if (!g.set)
+    return "not set: standard g assumed (" + fixedText(kStandardGravity, 5) + " m/s²); " + output +
+           " (give --latitude or --gravity when calibrating)";
+  return fixedText(g.g_m_s2, 5) + " m/s² (" + g.source + "); " + output;
 }
 
 }  // namespace icocal

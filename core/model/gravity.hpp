@@ -37,4 +37,8 @@ struct GravitySetting {
   bool output_in_standard_g = false;
 };
 
+/// The gravity a fit used, in one line for people: "9.81910 m/s² (WGS-84 …); output in units
+/// of local g", or "not set: standard g assumed (…)". Locale-free numbers.
+std::string gravitySettingText(const GravitySetting& gravity);
+
 }  // namespace icocal
