@@ -106,7 +106,7 @@ RenderedImage OffscreenTarget::end() {
 
 RenderedImage OffscreenTarget::endUnresolved() {
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  return {static_cast<std::uintptr_t>(texture_), msaa_fbo_, width_, height_};
+  return {0, msaa_fbo_, width_, height_};  // no texture: it was not resolved into one
 }
 
 GpuMesh::~GpuMesh() {

@@ -25,7 +25,7 @@ class OffscreenTarget {
   RenderedImage end();
   /// Unbinds and gives the multisampled image itself as the framebuffer to blit from: the
   /// window's blit then resolves it, one pass instead of two for an image drawn anew each
-  /// frame (its texture is not filled).
+  /// frame (the image has no texture: 0).
   RenderedImage endUnresolved();
 
  private:
