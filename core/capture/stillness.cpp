@@ -111,9 +111,12 @@ void StillnessDetector::addToRun(double t, const Vec3& v, float temperature) {
     run_sum_.setZero();
     run_sum2_.setZero();
     run_lag1_.setZero();
+    run_lag2_.setZero();
     run_first_.setZero();
+    run_second_.setZero();
     run_last_.setZero();
     run_before_last_.setZero();
+    run_third_last_.setZero();
     run_t_start_ = t;
     run_temp_sum_ = 0.0;
     run_temp_n_ = 0;
@@ -121,8 +124,11 @@ void StillnessDetector::addToRun(double t, const Vec3& v, float temperature) {
   const Vec3 d = v - run_ref_;
   run_sum_ += d;
   run_sum2_.noalias() += d * d.transpose();
-  if (run_n_ > 0) run_lag1_ += d.cwiseProduct(run_last_);
+  if (run_n_ >= 1) run_lag1_ += d.cwiseProduct(run_last_);
+  if (run_n_ >= 2) run_lag2_ += d.cwiseProduct(run_before_last_);
   if (run_n_ == 0) run_first_ = d;
+  if (run_n_ == 1) run_second_ = d;
+  run_third_last_ = run_before_last_;
   run_before_last_ = run_last_;
   run_last_ = d;
   ++run_n_;
@@ -133,18 +139,51 @@ void StillnessDetector::addToRun(double t, const Vec3& v, float temperature) {
   }
 }
 
-void StillnessDetector::removeFromRun(const Vec3& v, float temperature, const Vec3& new_last) {
+void StillnessDetector::removeFromRun(const Vec3& v, float temperature, const Vec3& new_last,
+                                      const Vec3& new_before_last) {
   const Vec3 d = v - run_ref_;
   const Vec3 last = new_last - run_ref_;
+  const Vec3 before_last = new_before_last - run_ref_;
   run_sum_ -= d;
   run_sum2_.noalias() -= d * d.transpose();
   if (run_n_ >= 2) run_lag1_ -= d.cwiseProduct(last);
+  if (run_n_ >= 3) run_lag2_ -= d.cwiseProduct(before_last);
   run_last_ = last;
+  run_before_last_ = before_last;
   --run_n_;
   if (!std::isnan(temperature)) {
     run_temp_sum_ -= temperature;
     --run_temp_n_;
   }
+}
+
+double runMeanVariance(const RunAutocovariance& a) {
+  const double n = a.n;
+  if (!(n >= 2.0) || !(a.c0 > 0.0)) return 0.0;
+  const double white = a.c0 / (n * (n - 1.0));
+  if (n < 8.0) return white;
+  // Σₖ₌₁ⁿ⁻¹ (1 − k/n) φᵏ⁻¹: the weights of the lags in n·Var(mean) when γₖ = γ₁ φᵏ⁻¹.
+  const auto lagWeights = [n](double phi) {
+    return 1.0 / (1.0 - phi) - (1.0 - std::pow(phi, n)) / (n * (1.0 - phi) * (1.0 - phi));
+  };
+  const double g0 = a.c0 / n, g1 = a.c1 / n, g2 = a.c2 / n;
+  const double white_sd = 1.0 / std::sqrt(n);  // of the lag-1 autocorrelation of white noise
+  double v = white;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    // E[cₖ/n] ≈ γₖ − Var(mean): add the current estimate back.
+    const double G0 = g0 + v, G1 = std::max(g1 + v, 0.0), G2 = g2 + v;
+    const double r1 = std::clamp(G1 / G0, 0.0, 0.99);
+    // AR(1) plus white noise: φ ≥ r₁ (the white part lowers lag 1 only), at most 0.99.
+    const double ratio = G1 > 0.0 ? std::clamp(G2 / G1, r1, 0.99) : r1;
+    const double trust = std::clamp((r1 / white_sd - 2.0) / 2.0, 0.0, 1.0);
+    const double phi = r1 + trust * (ratio - r1);
+    const double n_var = phi > 0.0 ? G0 + 2.0 * G1 * lagWeights(phi) : G0;
+    const double next = std::max(n_var, G0) / n;
+    const bool converged = std::abs(next - v) <= 1e-9 * next;
+    v = next;
+    if (converged) break;
+  }
+  return std::max(v, white);
 }
 
 Observation StillnessDetector::runObservation() const {
@@ -157,24 +196,25 @@ Observation StillnessDetector::runObservation() const {
   if (run_n_ >= 2) {
     // Sample covariance from shifted sums. The samples of a hold are correlated (tremor, the
     // sensor's own low-pass filter, 1/f noise), so the covariance of the mean is not that over
-    // n: each axis's variance of the mean is scaled by the AR(1) factor of its lag-1
-    // autocorrelation (an effective sample size, docs/core.md).
+    // n: each axis's row and column are scaled to the variance of its mean from the axis's
+    // autocovariances (runMeanVariance, docs/core.md).
     const Mat3 sample_cov = (run_sum2_ - run_sum_ * run_sum_.transpose() / n) / (n - 1.0);
     const Vec3 m = run_sum_ / n;
     Vec3 factor = Vec3::Ones();
     for (int a = 0; a < 3; ++a) {
-      const double c0 = sample_cov(a, a) * (n - 1.0);
-      if (!(c0 > 0.0) || run_n_ < 8) continue;
-      const double c1 = run_lag1_(a) - m(a) * (2.0 * run_sum_(a) - run_first_(a) - run_last_(a)) +
-                        (n - 1.0) * m(a) * m(a);
-      double rho = c1 / c0;
-      rho += (1.0 + 3.0 * rho) / n;  // the estimator's bias (Marriott & Pope 1954)
-      rho = std::clamp(rho, 0.0, 0.99);
-      // Var(mean) = σ²/n · f, f = (1+ρ)/(1−ρ) − 2ρ(1−ρⁿ)/(n(1−ρ)²) for AR(1); and the sample
-      // variance underestimates σ² by (n − f)/(n − 1).
-      const double f = (1.0 + rho) / (1.0 - rho) -
-                       2.0 * rho * (1.0 - std::pow(rho, n)) / (n * (1.0 - rho) * (1.0 - rho));
-      factor(a) = std::max(1.0, f) * (n - 1.0) / std::max(n - f, 1.0);
+      RunAutocovariance ac;
+      ac.n = n;
+      ac.c0 = sample_cov(a, a) * (n - 1.0);
+      if (!(ac.c0 > 0.0)) continue;
+      // cₖ = Σ dᵢdᵢ₋ₖ − m (Σᵢ₌ₖ dᵢ + Σᵢ₌₀ⁿ⁻¹⁻ᵏ dᵢ) + (n − k) m².
+      ac.c1 = run_lag1_(a) - m(a) * (2.0 * run_sum_(a) - run_first_(a) - run_last_(a)) +
+              (n - 1.0) * m(a) * m(a);
+      if (run_n_ >= 3)
+        ac.c2 = run_lag2_(a) -
+                m(a) * (2.0 * run_sum_(a) - run_first_(a) - run_second_(a) - run_last_(a) -
+                        run_before_last_(a)) +
+                (n - 2.0) * m(a) * m(a);
+      factor(a) = runMeanVariance(ac) * n / sample_cov(a, a);
     }
     const Vec3 root = factor.cwiseSqrt();
     o.covariance = (root.asDiagonal() * sample_cov * root.asDiagonal()) / n;
@@ -211,7 +251,9 @@ bool StillnessDetector::endRun(double t_break, bool trim) {
       if (e.t < run_t_start_ - kTimeSlack) break;
       if (e.t > cutoff && run_n_ > 0) {
         const Vec3 before = k > 0 ? ring_[(head_ + k - 1) & mask].v : e.v;
-        removeFromRun(e.v + window_ref_, e.temperature, before + window_ref_);
+        const Vec3 before2 = k > 1 ? ring_[(head_ + k - 2) & mask].v : before;
+        removeFromRun(e.v + window_ref_, e.temperature, before + window_ref_,
+                      before2 + window_ref_);
       } else {
         new_end = e.t;
         found_end = true;
@@ -310,7 +352,8 @@ StillEvent StillnessDetector::push(const Sample& sample) {
       const Vec3 run_var =
           (run_sum2_.diagonal() - run_sum_.cwiseProduct(run_sum_) / rn) / (rn - 1.0);
       if (run_var.maxCoeff() >= max_var) {
-        removeFromRun(v, sample.temperature, run_ref_ + run_before_last_);
+        removeFromRun(v, sample.temperature, run_ref_ + run_before_last_,
+                      run_ref_ + run_third_last_);
         if (endRun(t, false)) event = StillEvent::kRunEnded;
         in_run_ = true;
         addToRun(t, v, sample.temperature);

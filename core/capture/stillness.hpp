@@ -43,6 +43,22 @@ double stillThresholdForNoise(double noise_g, double rate_hz, double window_s = 
 /// stillThresholdForNoise().
 StillnessOptions stillnessFor(double noise_g, double rate_hz);
 
+/// Sums of one axis of a still run, about the run's mean, for the variance of that mean:
+/// cₖ = Σᵢ (xᵢ − x̄)(xᵢ₋ₖ − x̄) over the n samples, for lags k = 0, 1, 2.
+struct RunAutocovariance {
+  double c0 = 0.0, c1 = 0.0, c2 = 0.0;
+  double n = 0.0;
+};
+
+/// Variance of a run's mean from its autocovariances (docs/core.md, "Noise of a pose mean"):
+/// AR(1) noise plus white noise (quantisation, the sensor's own white floor), i.e. an
+/// ARMA(1,1) whose autocovariance decays as φᵏ from lag 1, φ = c₂/c₁. Each cₖ/n is low by the
+/// variance of the mean itself (the mean is estimated from the same samples); that bias is
+/// removed by solving for the variance self-consistently. The lag-2 ratio is used only once
+/// the lag-1 autocorrelation stands 2–4 of its white-noise SDs (1/√n) above 0; below that, AR(1)
+/// from lag 1. Never below the white-noise value c₀/(n(n−1)).
+double runMeanVariance(const RunAutocovariance& a);
+
 /// What the detector sees now.
 enum class StillState {
   kNoData,     ///< nothing yet (or not enough for one window)
@@ -136,8 +152,10 @@ class StillnessDetector {
   bool disturb(StillState why, double t);
   bool endRun(double t_break, bool trim);
   void addToRun(double t, const Vec3& v, float temperature);
-  /// Removes the run's last sample v; `new_last` is the sample that becomes the last one.
-  void removeFromRun(const Vec3& v, float temperature, const Vec3& new_last);
+  /// Removes the run's last sample v; `new_last` and `new_before_last` are the samples that
+  /// become the last two.
+  void removeFromRun(const Vec3& v, float temperature, const Vec3& new_last,
+                     const Vec3& new_before_last);
   void windowPush(double t, const Vec3& v, float temperature);
   void windowPopOlderThan(double t_min);
   Observation runObservation() const;
@@ -170,11 +188,15 @@ class StillnessDetector {
   Vec3 run_ref_ = Vec3::Zero();
   Vec3 run_sum_ = Vec3::Zero();
   Mat3 run_sum2_ = Mat3::Zero();
-  // For the lag-1 autocorrelation of each axis: Σ d_t ∘ d_{t−1}, the first and last d.
+  // For the lag-1 and lag-2 autocovariances of each axis: Σ d_t ∘ d_{t−k}, the first two and
+  // the last three d (the third last for removing the last sample).
   Vec3 run_lag1_ = Vec3::Zero();
+  Vec3 run_lag2_ = Vec3::Zero();
   Vec3 run_first_ = Vec3::Zero();
+  Vec3 run_second_ = Vec3::Zero();
   Vec3 run_last_ = Vec3::Zero();
   Vec3 run_before_last_ = Vec3::Zero();
+  Vec3 run_third_last_ = Vec3::Zero();
   double run_t_start_ = 0.0, run_t_end_ = 0.0;
   double run_temp_sum_ = 0.0;
   std::size_t run_temp_n_ = 0;

@@ -73,6 +73,69 @@ TEST(Stillness, AStillHoldBecomesAnObservationWithItsStatistics) {
   EXPECT_EQ(d.lastRun().samples, 350u);
 }
 
+// The standard error a hold reports against the spread of hold means, for white noise and
+// AR(1) noise of 30 ms and 100 ms correlation time (ρ = 0.72, 0.905 at 100 Hz), 4 mg rms,
+// rounded to counts at 256 LSB/g (white noise on top: 1.1 mg rms). 1,500 holds of 3 s each.
+TEST(Stillness, AHoldsStandardErrorMatchesTheSpreadOfItsMeanUnderCorrelatedNoise) {
+  for (const double tau : {0.0, 0.03, 0.1}) {
+    SimulatedSensor sensor = SimulatedSensor::adxl345(23);
+    sensor.noise_correlation_s = tau;
+    std::mt19937_64 rng(static_cast<std::uint64_t>(1000.0 * tau) + 5);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    const int holds = 1500;
+    double reported = 0.0, spread2 = 0.0, white = 0.0;
+    for (int h = 0; h < holds; ++h) {
+      const Vec3 g = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
+      SensorNoise noise(sensor, 100.0);
+      StillnessDetector d({}, sensor.units);
+      for (int k = 0; k < 300; ++k) d.push(sensor.readWithError(g, k * 0.01, noise.next(rng)));
+      ASSERT_TRUE(d.finish()) << "tau " << tau << " hold " << h;
+      const Observation& o = d.lastRun();
+      ASSERT_GE(o.samples, 240u);  // the first window (0.5 s) is not part of the run
+      const Vec3 err = o.mean - sensor.idealReading(g);
+      for (int a = 0; a < 3; ++a) {
+        reported += std::sqrt(o.covariance(a, a));
+        spread2 += err[a] * err[a];
+      }
+      white += std::sqrt(0.004 * 0.004 / static_cast<double>(o.samples));
+    }
+    const double ratio = (reported / (3.0 * holds)) / std::sqrt(spread2 / (3.0 * holds));
+    // Pooled over 4,500 hold-axes: the spread is known to ±1.1 %. Measured: 1.031, 1.000,
+    // 1.014. Broken once each: AR(1) from lag 1 alone (no lag-2 ratio) reads 0.92 and 0.77 at
+    // 30 and 100 ms; without the mean's bias, 0.97 and 0.92.
+    EXPECT_NEAR(ratio, 1.0, 0.05) << "tau " << tau;
+    if (tau == 0.1) {
+      EXPECT_GT(reported / (3.0 * holds), 3.5 * white / holds);  // not the white-noise SE
+    }
+  }
+}
+
+TEST(RunMeanVariance, WhiteOrTooShortRunsGiveTheSampleVarianceOverN) {
+  RunAutocovariance white;
+  white.n = 200.0;
+  white.c0 = 199.0 * 1.6e-5;  // sample variance 16 mg²
+  // c₁ = 0 about the sample mean is a slightly positive true lag 1 (the mean's bias): +1 %.
+  EXPECT_NEAR(runMeanVariance(white), 1.6e-5 / 200.0, 0.02 * 1.6e-5 / 200.0);
+  RunAutocovariance negative = white;  // anticorrelated: never shrunk below white
+  negative.c1 = -0.3 * white.c0;
+  negative.c2 = 0.1 * white.c0;
+  EXPECT_NEAR(runMeanVariance(negative), 1.6e-5 / 200.0, 0.02 * 1.6e-5 / 200.0);
+  RunAutocovariance short_run;
+  short_run.n = 5.0;
+  short_run.c0 = 4.0 * 1.6e-5;
+  short_run.c1 = 0.9 * short_run.c0;
+  EXPECT_DOUBLE_EQ(runMeanVariance(short_run), 1.6e-5 / 5.0);
+  EXPECT_EQ(runMeanVariance(RunAutocovariance{}), 0.0);
+  // Strongly correlated: the lag-2 ratio is used, and the result is finite and larger.
+  RunAutocovariance ar1 = white;
+  ar1.c1 = 0.85 * white.c0;
+  ar1.c2 = 0.85 * 0.9 * white.c0;
+  const double v = runMeanVariance(ar1);
+  EXPECT_TRUE(std::isfinite(v));
+  EXPECT_GT(v, 10.0 * 1.6e-5 / 200.0);
+  EXPECT_LT(v, 200.0 * 1.6e-5 / 200.0);
+}
+
 TEST(Stillness, TemperatureIsAveraged) {
   auto sensor = SimulatedSensor::adxl345(22);
   sensor.temperature_c = 31.5f;

@@ -383,13 +383,14 @@ TEST(CorrelatedNoise, StandardErrorsOfAr1NoiseMatchTheMonteCarloSpread) {
     se += fit->standard_errors;
     chi2_per_dof += fit->chi2 / fit->dof;
   }
-  // The poses' own covariances are nearly right: χ²/dof is 1.74 on average (measured; the
-  // lag-1 estimate from ~250 samples with only ~15 independent ones still leaves each pose's
-  // variance 1.7× low, and max(1, χ²/dof) covers the rest). Without the effective sample size
-  // it is about 19, and the SE ratio below alone would not show it: max(1, χ²/dof) would widen
-  // white-noise SEs by the same 4.4×.
-  EXPECT_GT(chi2_per_dof / trials, 1.0);
-  EXPECT_LT(chi2_per_dof / trials, 2.5);
+  // The poses' own covariances are right: χ²/dof is 1.07 on average (measured; a little over
+  // 1 because each pose's variance is itself estimated from ~15 independent samples' worth).
+  // Broken once each: AR(1) from the lag-1 autocorrelation alone gives 1.82 (the white part of
+  // the noise, here the rounding to counts, hides the correlation: 1.74 before this estimator),
+  // without the mean's bias 1.28, without any effective sample size about 19. The SE ratio
+  // below alone would not show it: max(1, χ²/dof) widens white-noise SEs by the same 4.4×.
+  EXPECT_GT(chi2_per_dof / trials, 0.95);
+  EXPECT_LT(chi2_per_dof / trials, 1.2);
   const Params mean = sum / trials;
   const Params spread = ((sum2 / trials - mean.cwiseAbs2()) * trials / (trials - 1.0)).cwiseSqrt();
   const Params reported = se / trials;
