@@ -584,10 +584,13 @@ PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit
       // The 12 icosahedron poses cannot tell a pose from its opposite: name both.
       const auto j = static_cast<std::size_t>(c.twin);
       named[j] = true;
-      line = poseName(poses, i, true, bouts) + " or its opposite, " +
-             poseName(poses, j, false, bouts) + ", is off by about " + off + ": retake " +
-             poseName(poses, i, false, bouts) + "; if they still disagree, retake " +
-             poseName(poses, j, false, bouts) + ".";
+      const bool opposite = poses[i].mean.normalized().dot(poses[j].mean.normalized()) < -0.9;
+      line = poseName(poses, i, true, bouts) +
+             (opposite ? " or its opposite, " + poseName(poses, j, false, bouts) + ","
+                       : " or " + poseName(poses, j, false, bouts) +
+                             " (the test cannot tell these two apart)") +
+             " is off by about " + off + ": retake " + poseName(poses, i, false, bouts) +
+             "; if they still disagree, retake " + poseName(poses, j, false, bouts) + ".";
     } else {
       line = poseName(poses, i, true, bouts) +
              (i >= bouts && poses[i].target != kFreePose
@@ -602,7 +605,24 @@ PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit
     else
       passes.push_back("Not rejected: " + line);
   }
-  if (test.tested && test.outliers.empty()) {
+  if (!test.undecided.empty()) {
+    // Too few residual degrees of freedom to say which (10 poses for 9 parameters: every
+    // pose's residual is the same one number). Name them all, flag none.
+    double low = INFINITY, high = 0.0;
+    std::string names;
+    for (std::size_t k = 0; k < test.undecided.size(); ++k) {
+      const std::size_t i = test.undecided[k];
+      const double off = std::abs(test.poses[i].deleted_residual_g) * 1000.0;
+      low = std::min(low, off);
+      high = std::max(high, off);
+      names += (k ? ", " : "") + poseName(poses, i, false, bouts);
+    }
+    fails.push_back("The poses disagree: one of " + names + " is off (by " + format("%.0f", low) +
+                    format("–%.0f mg", high) + ", depending on which), and " +
+                    std::to_string(poses.size()) +
+                    " poses cannot tell which. Capture more poses; the test then names it.");
+  }
+  if (test.tested && test.outliers.empty() && test.undecided.empty()) {
     passes.push_back("No outlier pose (" + format("%.0f %%", th.outliers.family_alpha * 100) +
                      " false alarms per session).");
   } else if (!test.tested && fit.dof >= 1) {
@@ -613,6 +633,7 @@ PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit
   out.verdict.reasons = out.verdict.good_enough ? passes : fails;
   for (std::size_t i : test.outliers) out.verdict.outliers.push_back(i);
   std::sort(out.verdict.outliers.begin(), out.verdict.outliers.end());
+  out.verdict.undecided = test.undecided;
   if (out.temperature_span_c > th.max_temperature_span_c) {
     out.verdict.reasons.push_back(
         "Warning: the temperature changed by " + format("%.1f °C", out.temperature_span_c) +

@@ -105,6 +105,9 @@ struct Verdict {
   std::vector<std::string> reasons;
   /// Indices of the poses the outlier test flagged, in pose order (0-based; shown 1-based).
   std::vector<std::size_t> outliers;
+  /// Poses one of which is off while the test cannot tell which (OutlierReport::undecided),
+  /// in pose order; none of them is among `outliers`.
+  std::vector<std::size_t> undecided;
 };
 
 /// Largest minus smallest pose temperature (°C); NaN when fewer than two are known.

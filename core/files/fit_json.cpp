@@ -44,11 +44,13 @@ nlohmann::json fitResultToJson(const FitResult& fit) {
 }
 
 void addVerdictJson(nlohmann::json& j, const PosesVerdict& v, const GravitySetting& gravity) {
-  std::vector<std::size_t> outliers;
+  std::vector<std::size_t> outliers, undecided;
   for (std::size_t i : v.verdict.outliers) outliers.push_back(i + 1);
+  for (std::size_t i : v.verdict.undecided) undecided.push_back(i + 1);
   j["verdict"] = {{"good_enough", v.verdict.good_enough},
                   {"reasons", v.verdict.reasons},
-                  {"outliers", outliers}};
+                  {"outliers", outliers},
+                  {"undecided_outliers", undecided}};
   j["gravity_m_s2"] = gravity.g_m_s2;
   j["gravity_source"] = gravity.source;
   j["temperature_span_c"] = std::isfinite(v.temperature_span_c)

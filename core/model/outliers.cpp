@@ -106,6 +106,7 @@ void studentise(std::span<const Observation> obs, const std::vector<std::size_t>
     const double one_minus_h = r(i, i);
     p.leverage = 1.0 - one_minus_h;
     p.twin = -1;
+    p.tied.clear();
     p.checkable = one_minus_h > 1e-6 && dof >= 1;
     if (!p.checkable) {
       p.deleted_residual_g = NAN;
@@ -119,11 +120,10 @@ void studentise(std::span<const Observation> obs, const std::vector<std::size_t>
     p.t = e(i) / std::sqrt(s2 * one_minus_h);
     for (int k = 0; k < n; ++k) {
       if (k == i || r(k, k) <= 1e-6) continue;
-      if (r(i, k) / std::sqrt(one_minus_h * r(k, k)) <= -oo.twin_correlation) {
-        p.twin = static_cast<int>(active[static_cast<std::size_t>(k)]);
-        break;
-      }
+      if (std::abs(r(i, k)) / std::sqrt(one_minus_h * r(k, k)) >= oo.twin_correlation)
+        p.tied.push_back(active[static_cast<std::size_t>(k)]);
     }
+    if (p.tied.size() == 1) p.twin = static_cast<int>(p.tied.front());
   }
 }
 
@@ -165,6 +165,12 @@ OutlierReport checkOutliers(std::span<const Observation> observations, const Fit
       if (p.checkable && std::abs(p.t) > worst_t) worst_t = std::abs(p.t), worst = i;
     }
     if (worst == n || worst_t <= crit) break;
+    if (report.poses[worst].tied.size() >= 2) {
+      report.undecided = report.poses[worst].tied;
+      report.undecided.push_back(worst);
+      std::sort(report.undecided.begin(), report.undecided.end());
+      break;
+    }
     report.poses[worst].outlier = true;
     report.outliers.push_back(worst);
     active.erase(std::find(active.begin(), active.end(), worst));

@@ -28,9 +28,12 @@ struct OutlierOptions {
   /// 12 poses leave 3 dof, too few to estimate a scale alone; 50 lets a session whose
   /// residuals are twice the prior raise the scale by ~20 % at 12 poses and ~45 % at 24.
   double prior_dof = 50.0;
-  /// Two poses whose residuals correlate below −this cannot be told apart (the antipodal
-  /// pairs of the 12 icosahedron poses: exactly −1).
-  double twin_correlation = 0.99;
+  /// Two poses whose residuals correlate beyond ±this cannot be told apart: a bias on either
+  /// leaves (nearly) the same residuals (the antipodal pairs of the 12 icosahedron poses:
+  /// exactly −1; every pair when one residual degree of freedom is left, e.g. 10 poses for 9
+  /// parameters). At 0.9 rather than 0.99 the test names a wrong pose at 12 poses and 30 mg in
+  /// 0.2 % of sessions instead of 1.5 %, at 11 poses in 4 % instead of 8 % (docs/core.md).
+  double twin_correlation = 0.9;
 };
 
 /// One pose under the test.
@@ -42,7 +45,10 @@ struct PoseCheck {
   double t = 0.0;                   ///< externally studentised deleted residual
   bool checkable = false;           ///< h_i < 1: the other poses predict it at all
   bool outlier = false;
-  /// A pose this one cannot be told from (residual correlation ≤ −twin_correlation), or −1.
+  /// The poses this one cannot be told from (|residual correlation| ≥ twin_correlation).
+  std::vector<std::size_t> tied;
+  /// The one pose this one cannot be told from, when there is exactly one (at the 12
+  /// icosahedron poses: its opposite), or −1.
   int twin = -1;
 };
 
@@ -55,10 +61,15 @@ struct OutlierReport {
   double critical_t = 0.0;    ///< |t| above which a pose is flagged
   std::vector<PoseCheck> poses;
   std::vector<std::size_t> outliers;  ///< worst first
+  /// A pose beyond the critical value tied with two or more others (too few residual degrees
+  /// of freedom to tell them apart): one of these is off, and no test can say which. Nothing is
+  /// flagged then; sorted, empty otherwise.
+  std::vector<std::size_t> undecided;
 };
 
 /// Tests the poses of a fit: the worst pose beyond the critical value is flagged, the others
-/// refitted without it (same held parameters), and so on while degrees of freedom remain.
+/// refitted without it (same held parameters), and so on while degrees of freedom remain. A
+/// worst pose tied with two or more others ends the test with them as `undecided`.
 /// `fit` is fitCalibration's result on `observations` with `fit_options` (all finite).
 OutlierReport checkOutliers(std::span<const Observation> observations, const FitResult& fit,
                             const FitOptions& fit_options, const OutlierOptions& options = {});

@@ -1,6 +1,7 @@
 // `icocal design` and `icocal fit` as processes: output contracts and refusals.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -143,6 +144,29 @@ TEST_F(Cli, SixAxisPosesFitOffsetsAndScalesOrAreRefusedForTheFullModel) {
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_NE(r.err.find("Sxy"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("tilted"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, TenPosesWithOneOffSayTheTestCannotTellWhich) {
+  // Ten poses for nine parameters, the third 80 mg long: one residual degree of freedom, so
+  // the verdict says a pose is off without naming one (in text and JSON).
+  std::vector<Vec3> ten(icosahedronTargets().begin(), icosahedronTargets().begin() + 10);
+  ten[2] *= 1.08;
+  const fs::path csv = write("ten.csv", posesCsv(ten, 1.0, 0.001, 5));
+  ProcessResult r = icocal("fit --input " + csv.string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["verdict"]["good_enough"]);
+  EXPECT_TRUE(j["verdict"]["outliers"].empty()) << j["verdict"].dump(1);
+  // Every pose the others predict at all (8 here: two have leverage 1), the third among them.
+  const auto& undecided = j["verdict"]["undecided_outliers"];
+  EXPECT_GE(undecided.size(), 2u) << j["verdict"].dump(1);
+  EXPECT_NE(std::find(undecided.begin(), undecided.end(), 3), undecided.end()) << undecided;
+  EXPECT_NE(j["verdict"]["reasons"].dump().find("10 poses cannot tell which"), std::string::npos)
+      << j["verdict"].dump(1);
+  r = icocal("fit --input " + csv.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("The poses disagree: one of pose 1, pose 2,"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("outlier:"), std::string::npos) << r.out;
 }
 
 TEST_F(Cli, NanRowsAreReportedWithTheirLineAndCounted) {

@@ -534,5 +534,87 @@ TEST(Verdict, AtTwelvePosesTheVerdictNamesTheBadPoseAndItsOpposite) {
   EXPECT_EQ(lines, 1) << ::testing::PrintToString(v.verdict.reasons);
 }
 
+TEST(Verdict, AtTenPosesABadPoseIsNotPinnedOnAnother) {
+  // Ten poses for nine parameters leave one residual degree of freedom: every pose's residual
+  // is the same number up to its sign and scale, so the test sees that one pose is off but not
+  // which. It must say so, name none as the outlier, and not call two of them opposite.
+  const int bad = 2;
+  std::mt19937_64 rng(83);
+  PoseMaker maker;
+  std::vector<Observation> obs;
+  for (int k = 0; k < 10; ++k) {
+    obs.push_back(
+        maker.pose(icosahedronTargets()[static_cast<std::size_t>(k)], rng, k == bad ? 0.060 : 0.0));
+    obs.back().target = k;
+  }
+  const FitOptions fo = realisticOptions();
+  auto fit = fitCalibration(obs, fo);
+  ASSERT_TRUE(fit.ok()) << fit.error().message;
+  ASSERT_EQ(fit->dof, 1);
+  const PosesVerdict v = judgePoses(obs, *fit, 1000 * std::sqrt(fit->mse_after_g2), fo, {});
+  ASSERT_TRUE(v.outliers.tested);
+  for (const PoseCheck& c : v.outliers.poses) EXPECT_EQ(c.tied.size(), 9u);
+  EXPECT_FALSE(v.verdict.good_enough);
+  EXPECT_TRUE(v.verdict.outliers.empty()) << ::testing::PrintToString(v.verdict.outliers);
+  ASSERT_EQ(v.verdict.undecided.size(), 10u);
+  bool said = false;
+  for (const std::string& r : v.verdict.reasons) {
+    EXPECT_EQ(r.find("opposite"), std::string::npos) << r;
+    EXPECT_EQ(r.find("is an outlier"), std::string::npos) << r;
+    said =
+        said || (r.find("The poses disagree: one of target 1, target 2, target 3, ") == 0 &&
+                 r.find("and 10 poses cannot tell which. Capture more poses") != std::string::npos);
+  }
+  EXPECT_TRUE(said) << ::testing::PrintToString(v.verdict.reasons);
+  // Clean, the same ten poses pass the test: the undecided line is the bias, not the count.
+  std::mt19937_64 clean_rng(83);
+  std::vector<Observation> clean;
+  for (int k = 0; k < 10; ++k)
+    clean.push_back(maker.pose(icosahedronTargets()[static_cast<std::size_t>(k)], clean_rng));
+  auto clean_fit = fitCalibration(clean, fo);
+  ASSERT_TRUE(clean_fit.ok());
+  const PosesVerdict cv =
+      judgePoses(clean, *clean_fit, 1000 * std::sqrt(clean_fit->mse_after_g2), fo, {});
+  EXPECT_TRUE(cv.verdict.undecided.empty());
+  EXPECT_TRUE(cv.outliers.outliers.empty());
+}
+
+TEST(Outliers, ElevenPosesNameTheBadOneOrLeaveItUndecidedNeverAnother) {
+  // Two residual degrees of freedom: a 40 mg pose is found (as it or its tied pose) in over
+  // half the sessions; when the test cannot tell, it says so instead of naming a good pose.
+  std::mt19937_64 rng(84);
+  PoseMaker maker;
+  const FitOptions fo = realisticOptions();
+  int found = 0, undecided = 0, wrong = 0;
+  const int sessions = 300;
+  for (int s = 0; s < sessions; ++s) {
+    const int bad = s % 11;
+    std::vector<Observation> obs;
+    for (int k = 0; k < 11; ++k)
+      obs.push_back(maker.pose(icosahedronTargets()[static_cast<std::size_t>(k)], rng,
+                               k == bad ? 0.040 : 0.0));
+    auto fit = fitCalibration(obs, fo);
+    ASSERT_TRUE(fit.ok());
+    const OutlierReport r = checkOutliers(obs, *fit, fo);
+    if (!r.undecided.empty()) {
+      ++undecided;
+      EXPECT_TRUE(std::find(r.undecided.begin(), r.undecided.end(), bad) != r.undecided.end());
+      continue;
+    }
+    if (r.outliers.empty()) continue;
+    const std::size_t first = r.outliers.front();
+    const auto& tied = r.poses[first].tied;
+    if (static_cast<int>(first) == bad || std::find(tied.begin(), tied.end(), bad) != tied.end())
+      ++found;
+    else
+      ++wrong;
+  }
+  // Measured: 177 found, 95 undecided, 1 wrong of 300. With ties only at |correlation| ≥ 0.99
+  // (broken once), 7 of 300 name a good pose.
+  EXPECT_GE(found, sessions * 50 / 100) << found << " found, " << undecided << " undecided";
+  EXPECT_GE(found + undecided, sessions * 85 / 100) << found << " + " << undecided;
+  EXPECT_LE(wrong, sessions * 2 / 100) << wrong << " wrong";
+}
+
 }  // namespace
 }  // namespace icocal
