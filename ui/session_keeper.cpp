@@ -6,6 +6,7 @@
 #include "core/capture/journal.hpp"
 #include "core/capture/stillness.hpp"
 #include "core/files/calibration_file.hpp"
+#include "core/files/recording_base.hpp"
 
 namespace icocal::ui {
 
@@ -43,6 +44,17 @@ void SessionKeeper::startJournal(AppState& state) {
   }
 }
 
+std::string SessionKeeper::showRecording(AppState& state) const {
+  if (state.recording.running) return {};  // a recording being read replaces it when done
+  state.recording = RecordingView{};
+  const auto& recording = session_.recording();
+  if (!recording) return {};
+  state.recording.reading = recording->label;
+  state.recording.summary = recordingBaseSummary(*recording);
+  return " and the " + std::to_string(recording->bouts.size()) + " still bouts of " +
+         recording->label;
+}
+
 void SessionKeeper::start(AppState& state) {
   if (journal_path_.empty()) return;
   std::error_code ec;
@@ -53,13 +65,14 @@ void SessionKeeper::start(AppState& state) {
     if (reopened) {
       session_ = std::move(*reopened);
       const std::size_t n = session_.observations().size();
+      const std::string base = showRecording(state);
       if (!session_.recoveryNote().empty())  // damaged lines skipped, the original kept
         state.say(session_.recoveryNote() + " Reopened with " + std::to_string(n) +
-                      " captured pose" + (n == 1 ? "" : "s") + ".",
+                      " captured pose" + (n == 1 ? "" : "s") + base + ".",
                   20.0);
-      else if (n > 0)
+      else if (n > 0 || !base.empty())
         state.say("Reopened the last session with " + std::to_string(n) + " captured pose" +
-                      (n == 1 ? "" : "s") + " (" + journal_path_ + ")",
+                      (n == 1 ? "" : "s") + base + " (" + journal_path_ + ")",
                   10.0);
     } else {
       const std::string kept = journal_path_ + ".unreadable-" + nowStamp();
@@ -100,6 +113,7 @@ void SessionKeeper::newSession(AppState& state) {
   const std::string kept = setAside();
   if (!journal_path_.empty()) startJournal(state);
   session_.setMode(mode);
+  showRecording(state);  // none: the new session starts without the old one's recording
   state.say(n == 0 ? std::string("New session")
                    : "New session; the previous " + std::to_string(n) + " pose" +
                          (n == 1 ? " is" : "s are") + " kept in " +
@@ -135,9 +149,10 @@ Status SessionKeeper::openSession(const std::string& path, AppState& state) {
   }
   session_.setMode(mode);
   const std::size_t n = session_.observations().size();
+  const std::string base = showRecording(state);
   state.say((session_.recoveryNote().empty() ? std::string() : session_.recoveryNote() + " ") +
                 "Opened the session of " + session_.device().name + " with " + std::to_string(n) +
-                " pose" + (n == 1 ? "" : "s"),
+                " pose" + (n == 1 ? "" : "s") + base,
             session_.recoveryNote().empty() ? 8.0 : 20.0);
   return Ok{};
 }
@@ -191,6 +206,7 @@ void SessionKeeper::useDevice(const SensorIdentity& device, AppState& state) {
   if (n == 0 && journal_path_.empty()) {
     session_ = Session(device, optionsForDevice(session_.options(), session_.device(), device));
     session_.setMode(mode);
+    showRecording(state);
     return;
   }
   // A different sensor: its poses cannot be mixed with the others. Keep the old session's
@@ -199,6 +215,7 @@ void SessionKeeper::useDevice(const SensorIdentity& device, AppState& state) {
   session_ = Session(device, optionsForDevice(session_.options(), session_.device(), device));
   if (!journal_path_.empty()) startJournal(state);
   session_.setMode(mode);
+  showRecording(state);
   if (n > 0)
     state.say("New session for " + device.name + "; the previous " + std::to_string(n) +
                   " poses are kept" + (kept.empty() ? "" : " in " + kept) +

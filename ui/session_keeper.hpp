@@ -42,6 +42,9 @@ class SessionKeeper {
 
  private:
   void startJournal(AppState& state);
+  /// Shows the session's recording base, if it has one, in the Results panel (and clears
+  /// the one shown otherwise); returns " and the N still bouts of LABEL" for a message.
+  std::string showRecording(AppState& state) const;
   /// Renames the journal to a dated name when it has poses (else removes it); returns the
   /// name it is kept under, "" when nothing was kept.
   std::string setAside();

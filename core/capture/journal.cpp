@@ -185,6 +185,69 @@ Result<Observation> observationFromJson(const json& j) {
   return o;
 }
 
+json toJson(const RecordingBase& b) {
+  json bouts = json::array();
+  for (const Observation& o : b.bouts) bouts.push_back(toJson(o));
+  json j{{"label", b.label},
+         {"hours", number(b.hours)},
+         {"bouts", bouts},
+         {"top_up_targets", b.top_up_targets},
+         {"d_efficiency", number(b.d_efficiency)}};
+  if (b.has_temperature) {
+    j["temperature"] = {{"k_g_per_c", vec3(b.k_g_per_c)},
+                        {"k_stderr_g_per_c", vec3(b.k_stderr_g_per_c)},
+                        {"reference_c", b.reference_c}};
+  }
+  return j;
+}
+
+Result<RecordingBase> recordingBaseFromJson(const json& j) {
+  if (!j.is_object()) return Error{"a recording base is not a JSON object"};
+  RecordingBase b;
+  b.label = getString(j, "label");
+  auto hours = getNumber(j, "", "hours", NAN, false, 0.0);
+  if (!hours) return hours.error();
+  b.hours = *hours;
+  const auto bouts = j.find("bouts");
+  if (bouts == j.end() || !bouts->is_array() || bouts->empty())
+    return Error{"field 'bouts' is not a non-empty array of observations"};
+  for (std::size_t k = 0; k < bouts->size(); ++k) {
+    auto o = observationFromJson((*bouts)[k]);
+    if (!o) return Error{"bouts[" + std::to_string(k) + "]: " + o.error().message};
+    b.bouts.push_back(*o);
+  }
+  const auto top_up = j.find("top_up_targets");
+  if (top_up != j.end()) {
+    if (!top_up->is_array()) return Error{"field 'top_up_targets' is not an array"};
+    for (std::size_t k = 0; k < top_up->size(); ++k) {
+      const json holder{{"target", (*top_up)[k]}};
+      auto t = getTarget(holder, "target");
+      if (!t || *t == kFreePose)
+        return badField("top_up_targets[" + std::to_string(k) + "]",
+                        "a target 0.." + std::to_string(kTargetCount - 1), (*top_up)[k]);
+      b.top_up_targets.push_back(*t);
+    }
+  }
+  auto d = getNumber(j, "", "d_efficiency", NAN, false, 0.0, 1.5);
+  if (!d) return d.error();
+  b.d_efficiency = *d;
+  const auto temp = j.find("temperature");
+  if (temp != j.end() && !temp->is_null()) {
+    if (!temp->is_object()) return Error{"field 'temperature' is not an object"};
+    auto k = getVec3(*temp, "k_g_per_c");
+    if (!k) return Error{"temperature: " + k.error().message};
+    auto se = getVec3(*temp, "k_stderr_g_per_c");
+    if (!se) return Error{"temperature: " + se.error().message};
+    auto t0 = getNumber(*temp, "temperature.", "reference_c", NAN, true, -100.0, 200.0);
+    if (!t0) return t0.error();
+    b.has_temperature = true;
+    b.k_g_per_c = *k;
+    b.k_stderr_g_per_c = *se;
+    b.reference_c = *t0;
+  }
+  return b;
+}
+
 json toJson(const SensorIdentity& d) {
   return json{{"name", d.name},
               {"transport", d.transport},
@@ -429,6 +492,12 @@ Status Journal::write(const JournalEntry& entry) {
     case JournalEntry::Op::kClear:
       j = json{{"op", "clear"}};
       break;
+    case JournalEntry::Op::kBase:
+      j = json{{"op", "base"}, {"base", toJson(entry.base)}};
+      break;
+    case JournalEntry::Op::kForgetBase:
+      j = json{{"op", "forget_base"}};
+      break;
   }
   return writeLine(j.dump() + "\n");
 }
@@ -526,6 +595,13 @@ Result<JournalContents> readJournal(const std::string& path, std::vector<std::st
         e.target = *t;
       } else if (op == "clear") {
         e.op = JournalEntry::Op::kClear;
+      } else if (op == "base") {
+        auto b = recordingBaseFromJson(j.value("base", json()));
+        if (!b) return Error{"base: " + b.error().message};
+        e.op = JournalEntry::Op::kBase;
+        e.base = std::move(*b);
+      } else if (op == "forget_base") {
+        e.op = JournalEntry::Op::kForgetBase;
       } else {
         return Error{"unknown operation '" + op + "'"};
       }

@@ -1,7 +1,8 @@
 // The session journal: an append-only file, one JSON object per line, written and fsynced
 // at the moment of each change, so a session killed at any point reopens with every pose it
 // had captured. Line 1 is the header (device identity and settings); each further line is
-// one operation: capture (with the observation), undo, retake or clear.
+// one operation: capture (with the observation), undo, retake, clear, or base / forget base
+// (a recording's still bouts the session started from, File → Start from a recording).
 #pragma once
 
 #include <cstddef>
@@ -23,7 +24,7 @@ inline constexpr const char* kJournalFormat = "icocal-session";
 inline constexpr int kJournalVersion = 1;
 
 /// The kinds of change a journal records.
-enum class JournalOp { kCapture, kUndo, kRetake, kClear };
+enum class JournalOp { kCapture, kUndo, kRetake, kClear, kBase, kForgetBase };
 
 /// One journaled change to a session's observations.
 struct JournalEntry {
@@ -31,6 +32,7 @@ struct JournalEntry {
   Op op = Op::kCapture;
   Observation observation;  ///< kCapture
   int target = kFreePose;   ///< kRetake
+  RecordingBase base;       ///< kBase
 };
 
 /// What a session file holds.
@@ -62,6 +64,8 @@ nlohmann::json toJson(const SensorIdentity& d);
 Result<SensorIdentity> sensorIdentityFromJson(const nlohmann::json& j);
 nlohmann::json toJson(const SessionOptions& o);
 Result<SessionOptions> sessionOptionsFromJson(const nlohmann::json& j);
+nlohmann::json toJson(const RecordingBase& b);
+Result<RecordingBase> recordingBaseFromJson(const nlohmann::json& j);
 
 /// An open session file, appending.
 class Journal {

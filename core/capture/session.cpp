@@ -85,7 +85,14 @@ Status Session::startJournal(const std::string& path) {
   auto journal = Journal::create(path, device_, options_);
   if (!journal) return journal.error();
   journal_ = std::move(*journal);
-  // Poses captured before the journal started are written too, so the file is complete.
+  // A base and poses from before the journal started are written too: the file is complete.
+  if (recording_) {
+    JournalEntry e;
+    e.op = JournalOp::kBase;
+    e.base = *recording_;
+    auto st = journal_->write(e);
+    if (!st) return st;
+  }
   for (const Observation& o : observations_) {
     JournalEntry e;
     e.observation = o;
@@ -117,6 +124,12 @@ Result<Session> Session::reopen(const std::string& path) {
         break;
       case JournalEntry::Op::kClear:
         session.observations_.clear();
+        break;
+      case JournalEntry::Op::kBase:
+        session.recording_ = e.base;
+        break;
+      case JournalEntry::Op::kForgetBase:
+        session.recording_.reset();
         break;
     }
   }
@@ -291,12 +304,20 @@ void Session::setMode(CaptureMode mode) {
 
 void Session::startFromRecording(RecordingBase base) {
   recording_ = std::move(base);
+  if (journal_) {
+    JournalEntry e;
+    e.op = JournalOp::kBase;
+    e.base = *recording_;
+    const Status st = journal_->write(e);
+    snapshot_.journal_error = st ? std::string() : st.error().message;
+  }
   recompute();
 }
 
 void Session::forgetRecording() {
   if (!recording_) return;
   recording_.reset();
+  static_cast<void>(record(JournalOp::kForgetBase, nullptr, kFreePose));  // → journal_error
   recompute();
 }
 

@@ -248,8 +248,8 @@ class Session {
   void setMode(CaptureMode mode);
 
   /// Starts from a recording's free-living calibration: its bouts join every fit and the
-  /// targets it covers are no longer asked for. Replaces an earlier one; not journaled (the
-  /// exported calibration file records it as a source).
+  /// targets it covers are no longer asked for. Replaces an earlier one. Journaled (the
+  /// whole base, bouts and all), so a reopened session fits on it again.
   void startFromRecording(RecordingBase base);
   /// Forgets the recording: the desk poses alone again.
   void forgetRecording();

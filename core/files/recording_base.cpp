@@ -32,7 +32,22 @@ std::vector<int> topUpTargets(const DeskTopUp& top_up) {
   return targets;
 }
 
-std::string summaryOf(const RecordingBase& base) {
+/// The rest of a base once its bouts and temperature term are in: the bouts corrected to
+/// T0, the design's D-efficiency, the desk top-up and the summary.
+void completeBase(RecordingOutcome& out) {
+  RecordingBase& b = out.base;
+  moveToReferenceTemperature(b, b.bouts);
+  std::vector<Vec3> directions;
+  for (const Observation& o : b.bouts) directions.push_back(o.mean);
+  const DeskTopUp top_up = suggestDeskTopUp(directions);
+  b.d_efficiency = top_up.d_free_living;
+  b.top_up_targets = topUpTargets(top_up);
+  out.summary = recordingBaseSummary(b);
+}
+
+}  // namespace
+
+std::string recordingBaseSummary(const RecordingBase& base) {
   std::string s = base.label + ": " + std::to_string(base.bouts.size()) + " still bout" +
                   (base.bouts.size() == 1 ? "" : "s");
   if (base.hours > 0) s += " over " + fixedText(base.hours, 1) + " h";
@@ -47,21 +62,6 @@ std::string summaryOf(const RecordingBase& base) {
   }
   return s;
 }
-
-/// The rest of a base once its bouts and temperature term are in: the bouts corrected to
-/// T0, the design's D-efficiency, the desk top-up and the summary.
-void completeBase(RecordingOutcome& out) {
-  RecordingBase& b = out.base;
-  moveToReferenceTemperature(b, b.bouts);
-  std::vector<Vec3> directions;
-  for (const Observation& o : b.bouts) directions.push_back(o.mean);
-  const DeskTopUp top_up = suggestDeskTopUp(directions);
-  b.d_efficiency = top_up.d_free_living;
-  b.top_up_targets = topUpTargets(top_up);
-  out.summary = summaryOf(b);
-}
-
-}  // namespace
 
 Result<RecordingOutcome> outcomeFromReport(const AutocalReport& report) {
   if (!report.fit)

@@ -25,6 +25,10 @@ struct RecordingOutcome {
   std::vector<std::string> warnings;  ///< the free-living verdict's reasons when it failed
 };
 
+/// One line on a base for people: "knee.cwa: 212 still bouts over 71.2 h, D-efficiency 83 %;
+/// desk top-up: targets 1, 4".
+std::string recordingBaseSummary(const RecordingBase& base);
+
 /// The base from a finished autocal report; an error when it has no fit.
 Result<RecordingOutcome> outcomeFromReport(const AutocalReport& report);
 /// The base from an autocal result file; an error when it is not one.

@@ -11,12 +11,14 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
 #include <sstream>
 #include <thread>
 
 #include "core/capture/journal.hpp"
 #include "core/capture/session.hpp"
 #include "core/capture/simulator.hpp"
+#include "core/model/design.hpp"
 
 namespace icocal {
 namespace {
@@ -276,6 +278,113 @@ TEST_F(JournalTest, ReopeningRestoresTheSessionExactly) {
   auto again = Session::reopen(file);
   ASSERT_TRUE(again);
   EXPECT_TRUE(again->observations().empty());
+}
+
+/// A recording's base as File → Start from a recording makes it: 8 still bouts moved to
+/// T0 = 25 °C with a temperature term, three desk targets still worth taking.
+RecordingBase simulatedBase(const SimulatedSensor& sensor, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  RecordingBase b;
+  b.label = "wrist week.cwa";
+  b.hours = 36.5;
+  for (int k = 0; k < 8; ++k) {
+    Observation o =
+        simulatedPose(sensor, Vec3(n(rng), n(rng), n(rng)).normalized(), 1000, 100.0, rng);
+    o.temperature = 20.0 + k;
+    o.t_start = 3600.0 * k;
+    o.t_end = o.t_start + 10.0;
+    b.bouts.push_back(o);
+  }
+  b.top_up_targets = {0, 3, 7};
+  b.d_efficiency = 0.8125;
+  b.has_temperature = true;
+  b.k_g_per_c = Vec3(2e-4, -1e-4, 3e-4);
+  b.k_stderr_g_per_c = Vec3(2e-5, 3e-5, 4e-5);
+  b.reference_c = 25.0;
+  return b;
+}
+
+TEST_F(JournalTest, AStartFromARecordingIsJournaledAndReopened) {
+  // A session killed after File → Start from a recording reopens with the recording's bouts
+  // in its fit, not with the desk poses alone (a different calibration, silently).
+  const auto sensor = SimulatedSensor::adxl345(33);
+  Session session(simulatedIdentity(sensor));
+  const std::string file = path("base.jsonl");
+  ASSERT_TRUE(session.startJournal(file));
+  const RecordingBase base = simulatedBase(sensor, 34);
+  session.startFromRecording(base);
+  std::mt19937_64 rng(35);
+  for (int t : {0, 3, 7, 1, 5}) {
+    Observation o =
+        simulatedPose(sensor, icosahedronTargets()[static_cast<std::size_t>(t)], 200, 100.0, rng);
+    o.target = t;
+    o.temperature = 23.0;
+    ASSERT_TRUE(session.addObservation(o));
+  }
+  const SessionSnapshot before = session.snapshot();
+  ASSERT_TRUE(before.fit.has_value()) << ::testing::PrintToString(before.verdict.reasons);
+  EXPECT_TRUE(before.journal_error.empty()) << before.journal_error;
+
+  auto reopened = Session::reopen(file);
+  ASSERT_TRUE(reopened) << reopened.error().message;
+  ASSERT_TRUE(reopened->recording().has_value());
+  const RecordingBase& got = *reopened->recording();
+  EXPECT_EQ(got.label, base.label);
+  EXPECT_EQ(got.hours, base.hours);
+  ASSERT_EQ(got.bouts.size(), base.bouts.size());
+  for (std::size_t k = 0; k < base.bouts.size(); ++k)
+    expectSameObservation(got.bouts[k], base.bouts[k]);
+  EXPECT_EQ(got.top_up_targets, base.top_up_targets);
+  EXPECT_EQ(got.d_efficiency, base.d_efficiency);
+  EXPECT_TRUE(got.has_temperature);
+  EXPECT_EQ(got.k_g_per_c, base.k_g_per_c);
+  EXPECT_EQ(got.k_stderr_g_per_c, base.k_stderr_g_per_c);
+  EXPECT_EQ(got.reference_c, base.reference_c);
+  expectSameMetrics(before, reopened->snapshot());
+
+  // Forgetting it is journaled too: the next reopen fits the desk poses alone.
+  reopened->forgetRecording();
+  const SessionSnapshot desk_only = reopened->snapshot();
+  EXPECT_FALSE(desk_only.fit.has_value());  // five desk poses alone identify no fit
+  auto again = Session::reopen(file);
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_FALSE(again->recording().has_value());
+  expectSameMetrics(desk_only, again->snapshot());
+
+  // A journal started after the base (the app's first capture) writes the base first.
+  Session late(simulatedIdentity(sensor));
+  late.startFromRecording(base);
+  const std::string late_file = path("late.jsonl");
+  ASSERT_TRUE(late.startJournal(late_file));
+  auto late_reopened = Session::reopen(late_file);
+  ASSERT_TRUE(late_reopened) << late_reopened.error().message;
+  ASSERT_TRUE(late_reopened->recording().has_value());
+  EXPECT_EQ(late_reopened->recording()->bouts.size(), 8u);
+}
+
+TEST_F(JournalTest, ADamagedBaseLineIsNamedAndOnlyThatLineIsLost) {
+  const auto sensor = SimulatedSensor::adxl345(36);
+  Session session(simulatedIdentity(sensor));
+  const std::string file = path("bad-base.jsonl");
+  ASSERT_TRUE(session.startJournal(file));
+  std::mt19937_64 rng(37);
+  Observation o = simulatedPose(sensor, icosahedronTargets()[2], 200, 100.0, rng);
+  o.target = 2;
+  ASSERT_TRUE(session.addObservation(o));
+  {
+    std::ofstream out(file, std::ios::app);
+    out << R"({"op":"base","base":{"label":"x","bouts":[]}})"
+        << "\n";
+    out << R"({"op":"base","base":{"label":"x","bouts":[{"mean":[0,0,1]}]}})"
+        << "\n";
+  }
+  auto contents = Journal::read(file);
+  ASSERT_TRUE(contents) << contents.error().message;
+  EXPECT_EQ(contents->damaged_lines, 2u);
+  EXPECT_NE(contents->first_damage.find("base: field 'bouts'"), std::string::npos)
+      << contents->first_damage;
+  EXPECT_EQ(contents->entries.size(), 1u);
 }
 
 TEST_F(JournalTest, AnExistingFileIsNotOverwritten) {

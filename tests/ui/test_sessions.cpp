@@ -70,6 +70,41 @@ TEST(Sessions, NewSessionSetsTheOldOneAsideAndOpenSessionContinuesIt) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Sessions, ARestartReopensTheRecordingTheSessionStartedFrom) {
+  // File → Start from a recording, then the app is killed: the restart fits on the recording's
+  // bouts again and the Results panel says so; New session forgets them.
+  const auto dir = tempDir("base");
+  const std::string journal = (dir / "session.jsonl").string();
+  RecordingBase base;
+  base.label = "knee.cwa";
+  base.hours = 71.2;
+  for (int t : {0, 2, 4, 6, 8, 10}) base.bouts.push_back(poseAt(t));
+  for (Observation& o : base.bouts) o.target = kFreePose;
+  base.top_up_targets = {1, 3};
+  base.d_efficiency = 0.83;
+  {
+    AppState state;
+    SessionKeeper keeper(journal);
+    keeper.start(state);
+    keeper.session().startFromRecording(base);
+    ASSERT_TRUE(keeper.session().addObservation(poseAt(1)));
+  }
+  AppState state;
+  SessionKeeper keeper(journal);
+  keeper.start(state);
+  ASSERT_TRUE(keeper.session().recording().has_value());
+  EXPECT_EQ(keeper.session().recording()->bouts.size(), 6u);
+  EXPECT_EQ(keeper.session().observations().size(), 1u);
+  EXPECT_NE(state.notice.find("1 captured pose and the 6 still bouts of knee.cwa"),
+            std::string::npos)
+      << state.notice;
+  EXPECT_EQ(state.recording.summary,
+            "knee.cwa: 6 still bouts over 71.2 h, D-efficiency 83 %; desk top-up: targets 2, 4");
+  keeper.newSession(state);
+  EXPECT_FALSE(keeper.session().recording().has_value());
+  EXPECT_TRUE(state.recording.summary.empty()) << state.recording.summary;
+}
+
 TEST(Sessions, AnUnreadableJournalIsRefusedAndNothingChanges) {
   const auto dir = tempDir("unreadable");
   AppState state;
