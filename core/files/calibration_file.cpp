@@ -244,8 +244,8 @@ CalibrationFile fromJsonOrThrow(const Json& doc) {
   if (text(member(units, "units", "calibrated"), "units.calibrated") != "g")
     throw FieldError{"units.calibrated", "is not \"g\"; version 1 calibrates to g"};
 
-  // "held" and "gravity" are absent from files of icocal before 0.4 (nothing held, gravity not
-  // set); when present they are checked.
+  // "held" and "gravity" are absent from files written before they existed (nothing held, gravity
+  // not set); when present they are checked.
   static const Json kNoneHeld = Json::array(), kNoGravity = nullptr;
   const auto optionalKey = [&](const char* name, const Json& fallback) -> const Json& {
     auto it = doc.find(name);
@@ -568,7 +568,7 @@ void pretty(const Json& j, int depth, std::string& out) {
 std::string gravityText(const CalibrationFile& f) {
   if (!f.gravity_recorded)
     return "not recorded: standard g assumed (" + fixedText(kStandardGravity, 5) +
-           " m/s²; a file of icocal before 0.4)";
+           " m/s²; the file predates the gravity key or comes from another tool)";
   return gravitySettingText(f.gravity);
 }
 

@@ -72,8 +72,8 @@ struct CalibrationFile {
   /// The local gravity the calibration was made under: calibrated output is in units of it
   /// (|A| = 1 local g); multiply by gravity.g_m_s2 for m/s².
   GravitySetting gravity;
-  /// False for a file without the "gravity" key (icocal before 0.4): gravity then is the
-  /// default (standard g, not set) and was never recorded.
+  /// False for a file without the "gravity" key (written before the key existed, or by another
+  /// tool): gravity then is the default (standard g, not set) and was never recorded.
   bool gravity_recorded = true;
 
   /// The calibration A = S (V + O).

@@ -243,7 +243,7 @@ TEST_F(CalibrationCli, InfoSaysTheGravityOfEveryFile) {
   ASSERT_NE(from, std::string::npos);
   ASSERT_NE(to, std::string::npos);
   std::string old_file = golden;
-  old_file.erase(from, to - from);  // a file of icocal before 0.4
+  old_file.erase(from, to - from);  // a file from before the gravity key
   std::ofstream(path("old.icocal.json")) << old_file;
   auto r = icocal("info " + path("old.icocal.json"));
   ASSERT_EQ(r.status, 0) << r.err;

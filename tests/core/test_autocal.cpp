@@ -122,7 +122,9 @@ TEST(AutocalFit, GgirSphereDataScalesAndOffsetsAgreeWithGgirs) {
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(fit->calibration.base.S(k, k), scale(k), 0.003) << k;
     EXPECT_NEAR(fit->calibration.base.O(k), offset(k), 0.004) << k;
-    if (k == 2) EXPECT_NEAR(fit->calibration.K(k), tempoffset(k) / scale(k), 0.0001) << k;
+    if (k == 2) {
+      EXPECT_NEAR(fit->calibration.K(k), tempoffset(k) / scale(k), 0.0001) << k;
+    }
   }
   EXPECT_LT(fit->error_after_mg, 2.0);
 }

@@ -325,7 +325,7 @@ TEST(CalibrationFile, EveryMissingKeyIsRefusedByName) {
 }
 
 TEST(CalibrationFile, TopLevelKeysOfLaterVersionsAreOptional) {
-  // A file of icocal before 0.4 has no held, gravity, temperature or sources: it reads as the
+  // A file from before those keys has no held, gravity, temperature or sources: it reads as the
   // full model, gravity not set, no temperature term, no sources.
   Json doc = goldenJson();
   for (const char* key : {"held", "gravity", "temperature", "sources"}) doc.erase(key);
@@ -376,9 +376,10 @@ TEST(CalibrationFile, EveryMistypedValueIsRefusedByName) {
   for (const char* p : {"/sensor", "/S", "/S/1", "/covariance/8", "/observations", "/fit"}) {
     Json broken = doc;
     broken[Json::json_pointer(p)] = 1.5;
-    EXPECT_NE(refusal(broken).find("'" + fieldName(Json::json_pointer(p)) + "' is a number"),
-              std::string::npos)
-        << p << ": " << refusal(broken);
+    // std::string + std::string: GCC 12's -Wrestrict misfires on "'" + std::string&&
+    // (its bug 105329).
+    const std::string want = std::string("'") + fieldName(Json::json_pointer(p)) + "' is a number";
+    EXPECT_NE(refusal(broken).find(want), std::string::npos) << p << ": " << refusal(broken);
   }
   Json short_o = doc;
   short_o["O"].erase(2);
