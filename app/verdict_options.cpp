@@ -40,28 +40,20 @@ Result<GravitySetting> applyVerdictOptions(const VerdictArgs& a, FitOptions& fit
   }
   fit.pose_model_error_g = pose.g;
   if (used) *used = pose;
-  GravitySetting g;
   const bool given = std::isfinite(a.gravity_m_s2), located = std::isfinite(a.latitude_deg);
   if (given && located) return Error{"give --gravity or --latitude, not both"};
   if (given) {
-    auto ok = checkGravity(a.gravity_m_s2);
-    if (!ok) return Error{"--gravity: " + ok.error().message};
-    g.g_m_s2 = a.gravity_m_s2;
-    g.source = "given (--gravity)";
-    g.set = true;
-  } else if (located) {
-    auto local = localGravity(a.latitude_deg, a.altitude_m);
-    if (!local) return Error{"--latitude/--altitude: " + local.error().message};
-    g.g_m_s2 = *local;
-    char buf[120];
-    std::snprintf(buf, sizeof buf, "WGS-84 normal gravity at latitude %.4f°, altitude %.0f m",
-                  a.latitude_deg, a.altitude_m);
-    g.source = buf;
-    g.set = true;
-  } else if (a.altitude_m != 0.0) {
-    return Error{"--altitude needs --latitude"};
+    auto g = gravityFromValue(a.gravity_m_s2);
+    if (!g) return Error{"--gravity: " + g.error().message};
+    return g;
   }
-  return g;
+  if (located) {
+    auto g = gravityFromLatitude(a.latitude_deg, a.altitude_m);
+    if (!g) return Error{"--latitude/--altitude: " + g.error().message};
+    return g;
+  }
+  if (a.altitude_m != 0.0) return Error{"--altitude needs --latitude"};
+  return GravitySetting{};
 }
 
 void printVerdict(const FitResult& fit, const PosesVerdict& v, const GravitySetting& g) {

@@ -72,6 +72,7 @@ add_library(icocal_ui STATIC
   device_view.cpp
   results_panel.cpp
   export_panel.cpp
+  gravity_dialog.cpp
   guide_overlay.cpp
   panels.cpp
   overlay.cpp

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -142,6 +143,7 @@ class App {
   // --trace: what was printed last.
   std::string traced_notice_;
   std::vector<std::pair<std::string, Rect>> traced_probes_;
+  std::map<std::string, std::string> traced_texts_;
   std::size_t traced_poses_ = ~std::size_t{0};
   std::string traced_arcball_;
   double traced_verify_t_ = -1.0;
@@ -171,6 +173,10 @@ void App::loadSettings() {
   if (loaded) {
     state_.settings = *loaded;
     state_.show_guide = !state_.settings.first_run_guide_done;
+    if (!state_.settings.warning.empty()) {
+      std::fprintf(stderr, "icocal-app: %s\n", state_.settings.warning.c_str());
+      state_.say(state_.settings.warning, 20.0);
+    }
   } else {
     std::fprintf(stderr, "icocal-app: %s\n", loaded.error().message.c_str());
     state_.notice = loaded.error().message;
@@ -236,6 +242,11 @@ void App::trace() {
     if (!same) std::printf("rect %s %.0f %.0f %.0f %.0f\n", name.c_str(), r.x, r.y, r.w, r.h);
   }
   traced_probes_ = state_.probes;
+  for (const auto& [name, text] : state_.texts) {
+    std::string& last = traced_texts_[name];
+    if (text != last) std::printf("text %s %s\n", name.c_str(), text.c_str());
+    last = text;
+  }
   if (state_.hand.held || state_.hand.touring) {
     char arcball[96];
     std::snprintf(arcball, sizeof arcball, "arcball %.3f %.3f %.3f", state_.hand.centre.x,
@@ -358,7 +369,8 @@ bool App::waitForEvents() {
   }
   if (idleReportDue()) state_.quit = true;
   glfwWaitEventsTimeout(options_.idle_report_s > 0 ? 0.25 : 2.0);
-  const bool changed = input_.changed || capture_->poll(state_);
+  // A shot asked for by SIGUSR1 needs a frame even when nothing else changed (idle app).
+  const bool changed = input_.changed || capture_->poll(state_) || g_shot_requested != 0;
   if (changed) settle_frames_ = 3;
   return changed;
 }
@@ -374,6 +386,7 @@ void App::frame() {
   ImGui_ImplGlfw_NewFrame();
   ImGui::NewFrame();
   state_.probes.clear();
+  state_.texts.clear();
   framePanels().clear();
   collectShortcuts(state_);
   const ImGuiIO& io = ImGui::GetIO();

@@ -163,9 +163,13 @@ struct AppState {
   std::string export_directory;     ///< where exports go unless the user chose another folder
   std::string export_path;          ///< the Export panel's path (Ctrl+S saves there)
   ExportFormat export_format = ExportFormat::kCalibrationFile;
-  ReportRecord report_record;   ///< operator, asset number and notes printed on the report
-  std::string last_saved_path;  ///< absolute path of the last file saved
-  std::string chosen_path;      ///< a path the file dialog gave for the Export panel…
+  ReportRecord report_record;  ///< operator, asset number and notes printed on the report
+  /// The local gravity in effect, from settings.gravity (the controller keeps it in step):
+  /// Results shows it, every calibration file saved records it.
+  GravitySetting gravity;
+  bool show_gravity = false;               ///< the Local gravity window is open
+  std::string last_saved_path;             ///< absolute path of the last file saved
+  std::string chosen_path;                 ///< a path the file dialog gave for the Export panel…
   std::uint64_t chosen_path_revision = 0;  ///< …changed each time it gives one
   std::string verify_path;                 ///< pre-fills Verify (the calibration just saved)…
   std::uint64_t verify_path_revision = 0;  ///< …changed each time
@@ -180,6 +184,8 @@ struct AppState {
   HandInput hand;  ///< the held simulator's input this frame
   /// Named widgets' rectangles this frame (window px), for --trace and the layout tests.
   std::vector<std::pair<std::string, Rect>> probes;
+  /// Named lines of text drawn this frame (the Results panel's gravity line), for --trace.
+  std::vector<std::pair<std::string, std::string>> texts;
   std::vector<Request> requests;               ///< made this frame (shortcuts and buttons)
   std::vector<ViewBlit> view_blits;            ///< 3D images to copy onto the window this frame
   Rect sphere_image_rect;                      ///< where the sphere view drew its image (window px)

@@ -307,6 +307,14 @@ void CaptureController::update(AppState& state) {
 }
 
 void CaptureController::refresh(AppState& state) {
+  if (!gravity_known_ || state.settings.gravity != gravity_choice_) {
+    // loadSettings and the Local gravity window keep only valid choices; an invalid one would
+    // leave gravity not set (and Results would say so), never a wrong number.
+    gravity_choice_ = state.settings.gravity;
+    gravity_known_ = true;
+    auto g = gravitySettingFor(gravity_choice_);
+    state.gravity = g ? *g : GravitySetting{};
+  }
   state.snapshot = session().snapshot();
   const SessionSnapshot& s = state.snapshot;
   if (s.has_live_direction && s.stillness.t - trail_last_t_ >= kTrailSpacingS) {
@@ -640,7 +648,7 @@ void CaptureController::writeToDevice(const Request& r, AppState& state) {
             "Only an Axivity AX3 or AX6 keeps a calibration: connect one in the Device panel."};
     return;
   }
-  auto file = sessionCalibrationFile(session());
+  auto file = sessionCalibrationFile(session(), state.gravity);
   if (!file) {
     view = {false, false, "Nothing to write yet: " + file.error().message + "."};
     return;

@@ -93,6 +93,8 @@ class CaptureController {
   double trail_last_t_ = -1e300;
   std::deque<Sample> recent_raw_;  ///< last samples, for the loaded calibration's live |a|
   std::uint64_t last_revision_ = ~std::uint64_t{0};
+  GravityChoice gravity_choice_;  // the settings' choice state.gravity was made from
+  bool gravity_known_ = false;
   std::chrono::steady_clock::time_point last_enumeration_{};
   std::future<Result<std::string>> device_write_;  ///< Write to device, beside the UI thread
   std::string device_write_spec_;                  ///< the device written to, reconnected after

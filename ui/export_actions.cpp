@@ -33,7 +33,7 @@ std::string defaultExportStem(const SensorIdentity& device, const std::string& d
   return stem;
 }
 
-Result<CalibrationFile> sessionCalibrationFile(Session& session) {
+Result<CalibrationFile> sessionCalibrationFile(Session& session, const GravitySetting& gravity) {
   const SessionSnapshot& s = session.snapshot();
   if (!s.fit)
     return Error{"nothing to save yet: " + (s.no_fit_reason.empty()
@@ -46,14 +46,15 @@ Result<CalibrationFile> sessionCalibrationFile(Session& session) {
                                                 session.observations(), session.device().serial)
                   : makeCalibrationFile(session.device(), *s.fit, session.observations());
   if (!file) return Error{"cannot save: " + file.error().message};
+  file->gravity = gravity;  // the output stays in units of this local g, as `icocal calibrate`'s
   return file;
 }
 
 namespace {
 
 Status writeExport(Session& session, const std::string& path, ExportFormat format,
-                   const ReportRecord& record) {
-  auto file = sessionCalibrationFile(session);
+                   const ReportRecord& record, const GravitySetting& gravity) {
+  auto file = sessionCalibrationFile(session, gravity);
   if (!file) return file.error();
   if (format == ExportFormat::kCalibrationFile) return writeCalibrationFile(path, *file);
   const std::string name = std::filesystem::path(path).filename().string();
@@ -78,7 +79,7 @@ Status writeExport(Session& session, const std::string& path, ExportFormat forma
 
 Status exportSession(Session& session, const std::string& path, ExportFormat format,
                      AppState& state) {
-  Status st = writeExport(session, path, format, state.report_record);
+  Status st = writeExport(session, path, format, state.report_record, state.gravity);
   if (st) {
     state.export_ok = true;
     state.export_message = "Saved " + path;

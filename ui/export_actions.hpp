@@ -14,12 +14,12 @@ namespace icocal::ui {
 /// "device_serial_YYYY-MM-DD" from a device identity and a date, safe as a file name.
 std::string defaultExportStem(const SensorIdentity& device, const std::string& date_iso);
 
-/// The session's fit as a calibration file (with a recording's sources and temperature term),
-/// or why there is none yet.
-Result<CalibrationFile> sessionCalibrationFile(Session& session);
+/// The session's fit as a calibration file (with a recording's sources and temperature term)
+/// under the local gravity it was made at, or why there is none yet.
+Result<CalibrationFile> sessionCalibrationFile(Session& session, const GravitySetting& gravity);
 
-/// Writes the session's fit to `path` in `format` (atomically: a temporary file renamed) and
-/// puts the outcome in state.export_message / export_ok.
+/// Writes the session's fit to `path` in `format` (atomically: a temporary file renamed), under
+/// state.gravity, and puts the outcome in state.export_message / export_ok.
 Status exportSession(Session& session, const std::string& path, ExportFormat format,
                      AppState& state);
 

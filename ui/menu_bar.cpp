@@ -1,6 +1,6 @@
-// The main menu bar: File (sessions, save, quit), View (reset view, guide, help), the
-// session's notice on the right; and the app's questions: the "are you sure" window before a
-// session is set aside, and the typed path where the desktop has no file dialog.
+// The main menu bar: File (sessions, save, quit), Settings (local gravity), View (reset view,
+// guide, help), the session's notice on the right; and the app's questions: the "are you sure"
+// window before a session is set aside, and the typed path where the desktop has no file dialog.
 #include <algorithm>
 #include <cstdio>
 
@@ -21,6 +21,14 @@ class MenuBar final : public Panel {
   void draw(AppState& state) override {
     if (ImGui::BeginMainMenuBar()) {
       fileMenu(state);
+      if (ImGui::BeginMenu("Settings")) {
+        if (ImGui::MenuItem("Local gravity\xe2\x80\xa6")) state.show_gravity = true;
+        if (ImGui::IsItemHovered())
+          ImGui::SetTooltip(
+              "Where the sensors are calibrated (latitude, or a value in m/s\xc2\xb2): "
+              "calibrated output stays in units of local g; the value is recorded in the file.");
+        ImGui::EndMenu();
+      }
       if (ImGui::BeginMenu("View")) {
         if (ImGui::MenuItem("Reset sphere view", "R")) state.request(Action::kResetView);
         if (ImGui::MenuItem("First-run guide")) state.show_guide = true;

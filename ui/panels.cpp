@@ -12,6 +12,7 @@ std::vector<std::unique_ptr<Panel>> makePanels(Renderer& renderer) {
   panels.push_back(makeDeviceView(renderer));
   panels.push_back(makeResultsPanel());
   panels.push_back(makeExportPanel());
+  panels.push_back(makeGravityDialog());
   panels.push_back(makeGuideOverlay());  // last: modal over the rest
   return panels;
 }

@@ -27,6 +27,7 @@ std::unique_ptr<Panel> makeSphereView(Renderer& renderer);
 std::unique_ptr<Panel> makeDeviceView(Renderer& renderer);
 std::unique_ptr<Panel> makeResultsPanel();
 std::unique_ptr<Panel> makeExportPanel();
+std::unique_ptr<Panel> makeGravityDialog();
 std::unique_ptr<Panel> makeGuideOverlay();
 
 /// Every panel, in the order they are drawn.

@@ -61,6 +61,7 @@ class ResultsPanel final : public Panel {
     const SessionSnapshot& s = state.snapshot;
     recording(state);
     verdict(state);
+    gravityLine(state);
     if (!s.fit) {
       heading("Coverage");
       ImGui::Text("Design rank %d of 9", s.rank);
@@ -169,8 +170,13 @@ class ResultsPanel final : public Panel {
     ImGui::TextColored(kDim, "\xc2\xb1 S %.4f\xe2\x80\x93%.4f   O %.1f\xe2\x80\x93%.1f mg", s_min,
                        s_max, o_min * 1e3, o_max * 1e3);
 
-    heading("Residual per target (mg)");
-    residualChart(state);
+    // The chart only when it has room (not at 1280 × 800 with 12 poses): its heading alone
+    // would push the panel's content below its edge.
+    const float heading_h = headingFont()->FontSize + 3 * ImGui::GetStyle().ItemSpacing.y;
+    if (ImGui::GetContentRegionAvail().y >= heading_h + 40 * state.scale) {
+      heading("Residual per target (mg)");
+      residualChart(state);
+    }
   }
 
   void verdict(AppState& state) {
@@ -193,6 +199,35 @@ class ResultsPanel final : public Panel {
     for (std::size_t i = 0; i < shown; ++i)
       ImGui::TextColored(kDim, "\xe2\x80\xa2 %s", s.verdict.reasons[i].c_str());
     ImGui::PopTextWrapPos();
+  }
+
+  /// The local gravity the calibration is recorded under (what every file saved says), and
+  /// the way to set it.
+  static void gravityLine(AppState& state) {
+    // One line (the panel is full at 1280 × 800 with 12 poses): the value, or that it is not
+    // set; the whole line `icocal info` prints for the saved file is in the tooltip.
+    const std::string text = gravitySettingText(state.gravity);
+    const std::string shown = "Local gravity " + text.substr(0, text.find(" ("));
+    if (ImGui::SmallButton("Set\xe2\x80\xa6##gravity")) state.show_gravity = true;
+    probeItem(state.probes, "results_gravity_set");
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "Set where the sensors are calibrated: a latitude (and altitude), or a measured value "
+          "in m/s\xc2\xb2.");
+    ImGui::SameLine();
+    ImGui::TextColored(state.gravity.set ? kDim : kWarn, "%s", shown.c_str());
+    if (ImGui::IsItemHovered()) {
+      ImGui::BeginTooltip();
+      ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30.0f);
+      ImGui::Text(
+          "%s.\n\nCalibrated output stays in units of local g (|a| = 1 at rest); the value is "
+          "recorded in the calibration file, to convert to m/s\xc2\xb2.",
+          text.c_str());
+      ImGui::PopTextWrapPos();
+      ImGui::EndTooltip();
+    }
+    state.texts.emplace_back("results_gravity_shown", shown);
+    state.texts.emplace_back("results_gravity", text);
   }
 
   void residualChart(AppState& state) {

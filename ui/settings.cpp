@@ -9,6 +9,34 @@
 
 namespace icocal::ui {
 
+namespace {
+
+const char* modeName(GravityChoice::Mode m) {
+  switch (m) {
+    case GravityChoice::Mode::kNotSet:
+      return "not set";
+    case GravityChoice::Mode::kValue:
+      return "value";
+    case GravityChoice::Mode::kLatitude:
+      return "latitude";
+  }
+  return "not set";
+}
+
+}  // namespace
+
+Result<GravitySetting> gravitySettingFor(const GravityChoice& c) {
+  switch (c.mode) {
+    case GravityChoice::Mode::kNotSet:
+      return GravitySetting{};
+    case GravityChoice::Mode::kValue:
+      return gravityFromValue(c.g_m_s2);
+    case GravityChoice::Mode::kLatitude:
+      return gravityFromLatitude(c.latitude_deg, c.altitude_m);
+  }
+  return GravitySetting{};
+}
+
 std::string configDirectory() {
   if (const char* xdg = std::getenv("XDG_CONFIG_HOME"); xdg != nullptr && xdg[0] == '/')
     return std::string(xdg) + "/icocal";
@@ -60,6 +88,43 @@ Result<Settings> loadSettings(const std::string& path) {
   get("camera_yaw_deg", s.camera.yaw_deg);
   get("camera_pitch_deg", s.camera.pitch_deg);
   get("camera_distance", s.camera.distance);
+  // Local gravity: applied only when valid, else not set, and the app says why.
+  if (j.contains("gravity")) {
+    const nlohmann::json& g = j["gravity"];
+    std::string problem;
+    GravityChoice c;
+    const auto number = [&](const char* key, double& value) {
+      if (!g.contains(key)) return;
+      if (g[key].is_number())
+        value = g[key].get<double>();
+      else if (problem.empty())
+        problem = std::string("its ") + key + " is not a number";
+    };
+    if (!g.is_object()) {
+      problem = "it is not an object";
+    } else {
+      const std::string mode =
+          g.contains("mode") && g["mode"].is_string() ? g["mode"].get<std::string>() : "";
+      if (mode == "value")
+        c.mode = GravityChoice::Mode::kValue;
+      else if (mode == "latitude")
+        c.mode = GravityChoice::Mode::kLatitude;
+      else if (mode != "not set")
+        problem = "its mode is not \"not set\", \"value\" or \"latitude\"";
+      number("m_s2", c.g_m_s2);
+      number("latitude_deg", c.latitude_deg);
+      number("altitude_m", c.altitude_m);
+      if (problem.empty())
+        if (auto ok = gravitySettingFor(c); !ok) problem = ok.error().message;
+    }
+    if (problem.empty()) {
+      s.gravity = c;
+    } else {
+      s.warning = "The local gravity in " + path + " was not used (" + problem +
+                  "): gravity is not set, standard g is assumed. Set it again in Results → Local "
+                  "gravity.";
+    }
+  }
   // Keep what was read within sane limits: a hand-edited file must not break the layout.
   if (s.window_width < 640 || s.window_width > 16384) s.window_width = Settings{}.window_width;
   if (s.window_height < 480 || s.window_height > 16384) s.window_height = Settings{}.window_height;
@@ -90,6 +155,11 @@ std::string settingsText(const Settings& s) {
       {"camera_yaw_deg", s.camera.yaw_deg},
       {"camera_pitch_deg", s.camera.pitch_deg},
       {"camera_distance", s.camera.distance},
+      {"gravity",
+       {{"mode", modeName(s.gravity.mode)},
+        {"m_s2", s.gravity.g_m_s2},
+        {"latitude_deg", s.gravity.latitude_deg},
+        {"altitude_m", s.gravity.altitude_m}}},
   };
   return j.dump(2) + "\n";
 }

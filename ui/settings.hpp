@@ -4,10 +4,28 @@
 
 #include <string>
 
+#include "core/model/gravity.hpp"
 #include "core/model/result.hpp"
 #include "ui/camera.hpp"
 
 namespace icocal::ui {
+
+/// Local gravity where sensors are calibrated (Results → Local gravity…), as the user gave it:
+/// not at all (standard g assumed), a value in m/s², or a latitude with an altitude. Calibrated
+/// output stays in units of local g; the value is recorded in each calibration file saved.
+struct GravityChoice {
+  enum class Mode { kNotSet, kValue, kLatitude };
+  Mode mode = Mode::kNotSet;
+  double g_m_s2 = kStandardGravity;  ///< kValue: m/s²
+  double latitude_deg = 0.0;         ///< kLatitude: degrees, north positive
+  double altitude_m = 0.0;           ///< kLatitude: metres above sea level
+  bool operator==(const GravityChoice&) const = default;
+};
+
+/// The setting a choice gives, with the same core conversions as the CLI's --gravity and
+/// --latitude/--altitude (gravityFromValue, gravityFromLatitude); an error (what is wrong and
+/// the valid range) for a value no place on the Earth has.
+Result<GravitySetting> gravitySettingFor(const GravityChoice& choice);
 
 /// What the app remembers between runs.
 struct Settings {
@@ -24,6 +42,10 @@ struct Settings {
   std::string export_directory;  ///< empty: the current directory
   float ui_scale = 0.0f;         ///< 0: from the monitor's content scale
   OrbitCamera camera;
+  GravityChoice gravity;
+  /// Not saved: what loadSettings could not use and set back to its default ("" when nothing),
+  /// for the app to say.
+  std::string warning;
 };
 
 /// $XDG_CONFIG_HOME/icocal, or $HOME/.config/icocal.
@@ -33,7 +55,9 @@ std::string configDirectory();
 std::string stateDirectory();
 
 /// Reads settings from a JSON file; a missing file gives defaults, a corrupt one an error
-/// (the caller keeps defaults and says so). Unknown keys are ignored.
+/// (the caller keeps defaults and says so). Unknown keys are ignored. A local gravity that is
+/// not valid (an unknown mode, a value out of range) is not applied: gravity is then not set,
+/// and Settings::warning says what was wrong.
 Result<Settings> loadSettings(const std::string& path);
 
 /// The settings as the JSON text saveSettings() writes (to tell whether they changed).

@@ -27,7 +27,7 @@ Result<double> localGravity(double latitude_deg, double altitude_m = 0.0);
 Status checkGravity(double g_m_s2);
 
 /// Where a gravity value came from, for files and reports: "standard (9.80665 m/s²)",
-/// "given (--gravity)", "WGS-84 at latitude 60.0°, altitude 0 m".
+/// "given by the user", "WGS-84 normal gravity at latitude 60.0000°, altitude 0 m".
 struct GravitySetting {
   double g_m_s2 = kStandardGravity;
   std::string source = "standard gravity (not set: calibrated output is in units of local g)";
@@ -36,6 +36,15 @@ struct GravitySetting {
   /// rest; true (autocal --gravity) standard g, |A| = g_m_s2 / 9.80665 at rest.
   bool output_in_standard_g = false;
 };
+
+/// Local gravity given as a value (m/s²): checked by checkGravity, source "given by the user".
+/// The one conversion the CLI's --gravity and the app's Local gravity setting share.
+Result<GravitySetting> gravityFromValue(double g_m_s2);
+
+/// Local gravity from a latitude (degrees, north positive) and an altitude (m above sea level):
+/// localGravity, source "WGS-84 normal gravity at latitude 60.0000°, altitude 0 m" (locale-free).
+/// The one conversion the CLI's --latitude/--altitude and the app's setting share.
+Result<GravitySetting> gravityFromLatitude(double latitude_deg, double altitude_m = 0.0);
 
 /// The gravity a fit used, in one line for people: "9.81910 m/s² (WGS-84 …); output in units
 /// of local g", or "not set: standard g assumed (…)". Locale-free numbers.

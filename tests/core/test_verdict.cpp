@@ -419,6 +419,39 @@ TEST(Gravity, Wgs84NormalGravityMatchesPublishedValues) {
   EXPECT_TRUE(checkGravity(9.81).ok());
 }
 
+// The one conversion from what a person gives to the setting a calibration file records, shared
+// by the CLI (--gravity, --latitude/--altitude) and the app's Local gravity setting.
+TEST(Gravity, ValueAndLatitudeBecomeTheSettingTheFileRecords) {
+  const auto value = gravityFromValue(9.8123);
+  ASSERT_TRUE(value.ok());
+  EXPECT_EQ(value->g_m_s2, 9.8123);
+  EXPECT_TRUE(value->set);
+  EXPECT_EQ(value->source, "given by the user");
+  EXPECT_EQ(gravitySettingText(*value),
+            "9.81230 m/s² (given by the user); output in units of local g");
+  const auto located = gravityFromLatitude(60.0, 1000.0);
+  ASSERT_TRUE(located.ok());
+  EXPECT_NEAR(located->g_m_s2, 9.8192 - 0.003086, 5e-5);
+  EXPECT_EQ(located->g_m_s2, *localGravity(60.0, 1000.0));
+  EXPECT_TRUE(located->set);
+  EXPECT_EQ(located->source, "WGS-84 normal gravity at latitude 60.0000°, altitude 1000 m");
+  EXPECT_EQ(gravityFromLatitude(-33.8688)->source,
+            "WGS-84 normal gravity at latitude -33.8688°, altitude 0 m");
+  // Out of range: refused with what was wrong, never a setting.
+  const auto in_g = gravityFromValue(1.0);
+  ASSERT_FALSE(in_g.ok());
+  EXPECT_NE(in_g.error().message.find("m/s²"), std::string::npos) << in_g.error().message;
+  EXPECT_FALSE(gravityFromValue(std::nan("")).ok());
+  const auto north = gravityFromLatitude(95.0);
+  ASSERT_FALSE(north.ok());
+  EXPECT_NE(north.error().message.find("-90 and 90"), std::string::npos) << north.error().message;
+  EXPECT_FALSE(gravityFromLatitude(45.0, 12000.0).ok());
+  // Not set: standard g assumed, and the text says how to set it.
+  EXPECT_EQ(gravitySettingText(GravitySetting{}),
+            "not set: standard g assumed (9.80665 m/s²); output in units of local g (give the "
+            "latitude or the local gravity when calibrating)");
+}
+
 TEST(Gravity, ACalibrationAtLatitude60ReadsOneLocalG) {
   // A sensor whose sensitivity is exact per standard g, calibrated at 60° N: it reads
   // |v| = 9.8192 / 9.80665 = 1.00128 standard g. Calibrated, it reads 1 local g, and

@@ -34,6 +34,7 @@
 #include "ui/geometry.hpp"
 #include "ui/held_sensor.hpp"
 #include "ui/renderer.hpp"
+#include "ui/settings.hpp"
 
 namespace icocal::ui {
 namespace {
@@ -329,6 +330,108 @@ TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
   ASSERT_GE(app.verify.size(), 3u) << app.log;
   for (double v : app.verify) EXPECT_NEAR(v, 1.0, 0.010);
   shot(app, "5-verified");
+}
+
+/// The last "text NAME ..." line the app printed for NAME ("" when none).
+std::string lastText(const AppUnderTest& app, const std::string& name) {
+  const std::string prefix = "text " + name + " ";
+  std::string last;
+  std::istringstream in(app.log);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(prefix, 0) == 0) last = line.substr(prefix.size());
+  return last;
+}
+
+// Issue 10: local gravity set in the window (Results → Set…), as a clinician would: a value in g
+// instead of m/s² is refused with the reason and not applied; a latitude and altitude are
+// applied, shown in Results, recorded in the file saved (the line `icocal info` prints for it is
+// the one Results showed) and kept in the settings for the next start.
+TEST_F(E2E, LocalGravitySetInTheWindowIsShownInResultsAndRecordedInTheFile) {
+  ASSERT_FALSE(x_.display().empty()) << "Xvfb did not start";
+  const std::string config = (dir_ / "config").string();
+  const std::vector<std::string> args{"--demo-tour", "--config-dir", config,
+                                      "--trace",     "--shot-dir",   (dir_ / "shots").string()};
+  const std::vector<std::string> env{"DISPLAY=" + x_.display(), "ICOCAL_FILE_DIALOG=none",
+                                     "ICOCAL_EXPORT_DIR=" + (dir_ / "export").string()};
+  const std::string zurich =
+      "9.80709 m/s\xc2\xb2 (WGS-84 normal gravity at latitude 47.3769\xc2\xb0, altitude 408 m); "
+      "output in units of local g";
+  const std::string saved = (dir_ / "out" / "zurich.icocal.json").string();
+  {
+    AppUnderTest app(args, env);
+    ASSERT_GT(app.pid(), 0);
+    ASSERT_TRUE(
+        app.waitForPrefix("text results_gravity not set: standard g assumed (9.80665 m/s", 60s))
+        << app.log;
+    ASSERT_TRUE(app.waitForPoses(12, 90s)) << app.log;  // the demo tour, fast-forwarded
+    ASSERT_EQ(xdo("search --sync --name icocal windowfocus --sync"), 0);
+    app.pump(1s);
+    click(app, "results_gravity_set");
+    ASSERT_TRUE(app.waitForPrefix("rect gravity_apply", 10s)) << app.log;
+    app.pump(500ms);  // the window is placed once its size is known
+    // A value in g, not m/s²: refused, and Results still says not set.
+    click(app, "gravity_mode_value");
+    ASSERT_TRUE(app.waitForPrefix("rect gravity_value", 10s)) << app.log;
+    app.pump(500ms);  // the window is placed once its size is known
+    click(app, "gravity_value");
+    app.pump(300ms);
+    key(app, "ctrl+a");
+    ASSERT_EQ(xdo("type --delay 30 '1.0'"), 0);
+    app.pump(300ms);
+    click(app, "gravity_apply");
+    ASSERT_TRUE(app.waitForPrefix("text gravity_error Not applied: Gravity 1 m/s", 10s)) << app.log;
+    EXPECT_NE(lastText(app, "gravity_error").find("9.78 at the equator"), std::string::npos);
+    shot(app, "6-gravity-refused");
+    app.pump(500ms);
+    EXPECT_EQ(lastText(app, "results_gravity").rfind("not set: standard g assumed", 0), 0u)
+        << app.log;
+    // Latitude and altitude: applied.
+    click(app, "gravity_mode_latitude");
+    ASSERT_TRUE(app.waitForPrefix("rect gravity_latitude", 10s)) << app.log;
+    app.pump(500ms);  // the window is placed once its size is known
+    click(app, "gravity_latitude");
+    app.pump(300ms);
+    key(app, "ctrl+a");
+    ASSERT_EQ(xdo("type --delay 30 '47.3769'"), 0);
+    app.pump(300ms);
+    click(app, "gravity_altitude");
+    app.pump(300ms);
+    key(app, "ctrl+a");
+    ASSERT_EQ(xdo("type --delay 30 '408'"), 0);
+    app.pump(300ms);
+    click(app, "gravity_apply");
+    ASSERT_TRUE(app.waitForPrefix("text results_gravity " + zurich, 10s)) << app.log;
+    app.pump(300ms);
+    EXPECT_EQ(lastText(app, "results_gravity_shown"), "Local gravity 9.80709 m/s\xc2\xb2");
+    EXPECT_NE(app.log.find("notice Local gravity: " + zurich), std::string::npos) << app.log;
+    shot(app, "7-gravity-set");
+
+    // Save it with the typed path in the Export panel.
+    app.pump(500ms);
+    click(app, "export_path");
+    app.pump(300ms);
+    key(app, "ctrl+a");
+    ASSERT_EQ(xdo("type --delay 20 '" + saved + "'"), 0);
+    app.pump(300ms);
+    click(app, "export_save");
+    ASSERT_TRUE(app.waitForPrefix("notice Saved " + saved, 15s)) << app.log;
+    app.pump(1500ms);  // the settings are written within half a second of a change
+  }
+  auto file = readCalibrationFile(saved);
+  ASSERT_TRUE(file) << file.error().message;
+  EXPECT_TRUE(file->gravity.set);
+  EXPECT_NEAR(file->gravity.g_m_s2, 9.80709, 5e-6);
+  EXPECT_EQ(file->gravity.source,
+            "WGS-84 normal gravity at latitude 47.3769\xc2\xb0, altitude 408 m");
+  EXPECT_EQ(gravityText(*file), zurich);
+  const auto kept = loadSettings(config + "/settings.json");
+  ASSERT_TRUE(kept) << kept.error().message;
+  EXPECT_EQ(kept->gravity.mode, GravityChoice::Mode::kLatitude);
+  EXPECT_EQ(kept->gravity.latitude_deg, 47.3769);
+  EXPECT_EQ(kept->gravity.altitude_m, 408.0);
+  // The next start shows it at once.
+  AppUnderTest again(args, env);
+  ASSERT_TRUE(again.waitForPrefix("text results_gravity " + zurich, 60s)) << again.log;
 }
 
 }  // namespace

@@ -1,5 +1,8 @@
 // The panels drawn by ImGui without a GPU: a recording mock stands in for the GL renderer,
 // the key presses come through ImGui's IO as the GLFW backend would deliver them.
+#include <unistd.h>
+
+#include <filesystem>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -9,6 +12,7 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
+#include "core/files/calibration_file.hpp"
 #include "core/model/fit.hpp"
 #include "ui/capture_controller.hpp"
 #include "ui/input.hpp"
@@ -97,7 +101,7 @@ TEST_F(PanelsTest, EveryPanelIsListedOnce) {
   std::vector<std::string> titles;
   for (const auto& p : panels_) titles.push_back(p->title());
   for (const char* t : {"Device", "Capture", "Results", "Export", "Sphere of gravity directions",
-                        "How to hold the sensor", "Menu", "Guide"})
+                        "How to hold the sensor", "Menu", "Guide", "Local gravity"})
     EXPECT_EQ(std::count(titles.begin(), titles.end(), t), 1) << t;
 }
 
@@ -251,6 +255,67 @@ TEST_F(PanelsTest, ResultsSayWhenTheCrossAxisTermsAreNotCalibrated) {
   lines = resultsText(s, panels_);
   ASSERT_TRUE(shows(lines, "Coverage")) << ::testing::PrintToString(lines);
   EXPECT_FALSE(shows(lines, "not calibrated")) << ::testing::PrintToString(lines);
+}
+
+/// The line the Results panel drew under `name` this frame ("" when none).
+std::string drawnText(const AppState& s, const std::string& name) {
+  for (const auto& [n, text] : s.texts)
+    if (n == name) return text;
+  return "";
+}
+
+// Issue 10: the app shows the local gravity in Results and records it in the file it saves, the
+// same line `icocal info` prints for that file.
+TEST_F(PanelsTest, ResultsShowTheLocalGravityAndTheSavedFileRecordsIt) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("icocal_ui_gravity_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  AppState s;
+  CaptureController c(demoOptions(), s);
+  ASSERT_TRUE(c.start(s).ok());
+  frame(s, c);
+  EXPECT_EQ(drawnText(s, "results_gravity"),
+            "not set: standard g assumed (9.80665 m/s²); output in units of local g (give the "
+            "latitude or the local gravity when calibrating)");
+  EXPECT_EQ(drawnText(s, "results_gravity_shown"), "Local gravity not set: standard g assumed");
+  EXPECT_TRUE(shows(resultsText(s, panels_), "Local gravity not set: standard g assumed"));
+  while (!s.snapshot.fit || s.snapshot.poses.size() < 12) {
+    s.texts.clear();
+    frame(s, c);
+  }
+  s.settings.gravity = {GravityChoice::Mode::kLatitude, kStandardGravity, 47.3769, 408.0};
+  s.texts.clear();
+  frame(s, c);
+  const std::string line = drawnText(s, "results_gravity");
+  EXPECT_EQ(line,
+            "9.80709 m/s² (WGS-84 normal gravity at latitude 47.3769°, altitude 408 m); "
+            "output in units of local g");
+  // On screen one line (the value); the whole line is its tooltip.
+  EXPECT_EQ(drawnText(s, "results_gravity_shown"), "Local gravity 9.80709 m/s²");
+  EXPECT_TRUE(shows(resultsText(s, panels_), "Local gravity 9.80709 m/s²"));
+  const std::string saved = (dir / "zurich.icocal.json").string();
+  s.request(Action::kExport, saved, static_cast<int>(ExportFormat::kCalibrationFile));
+  c.apply(s);
+  ASSERT_TRUE(s.export_ok) << s.export_message;
+  const auto file = readCalibrationFile(saved);
+  ASSERT_TRUE(file.ok()) << file.error().message;
+  EXPECT_TRUE(file->gravity_recorded);
+  EXPECT_TRUE(file->gravity.set);
+  EXPECT_EQ(file->gravity.g_m_s2, *localGravity(47.3769, 408.0));
+  EXPECT_EQ(file->gravity.source, "WGS-84 normal gravity at latitude 47.3769°, altitude 408 m");
+  EXPECT_FALSE(file->gravity.output_in_standard_g);
+  EXPECT_EQ(gravityText(*file), line);  // what `icocal info` and the report say of it
+  // Not set again: the next file says so too.
+  s.settings.gravity = GravityChoice{};
+  s.texts.clear();
+  frame(s, c);
+  s.request(Action::kExport, saved, static_cast<int>(ExportFormat::kCalibrationFile));
+  c.apply(s);
+  const auto unset = readCalibrationFile(saved);
+  ASSERT_TRUE(unset.ok()) << unset.error().message;
+  EXPECT_FALSE(unset->gravity.set);
+  EXPECT_EQ(gravityText(*unset), drawnText(s, "results_gravity"));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

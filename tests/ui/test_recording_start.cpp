@@ -119,6 +119,8 @@ TEST(RecordingStart, AWristDayStartsTheSessionAndTheDeskTopsItUp) {
   EXPECT_EQ(s.snapshot.fit->residuals_g.size(), snap.recording_bouts + wanted.size());
 
   const std::string saved = (dir / "both.icocal.json").string();
+  s.settings.gravity = {GravityChoice::Mode::kValue, 9.8127, 0.0, 0.0};
+  c.update(s);
   s.request(Action::kExport, saved, static_cast<int>(ExportFormat::kCalibrationFile));
   c.apply(s);
   ASSERT_TRUE(s.export_ok) << s.export_message;
@@ -136,6 +138,10 @@ TEST(RecordingStart, AWristDayStartsTheSessionAndTheDeskTopsItUp) {
   EXPECT_EQ(file->sources[1].observations, wanted.size());
   EXPECT_EQ(file->observations.size(), snap.recording_bouts + wanted.size());
   EXPECT_EQ(file->temperature.has_value(), base.has_temperature);
+  // The local gravity set in the app is recorded with the recording's bouts too.
+  EXPECT_TRUE(file->gravity.set);
+  EXPECT_EQ(file->gravity.g_m_s2, 9.8127);
+  EXPECT_EQ(file->gravity.source, "given by the user");
 
   s.request(Action::kForgetRecording);
   c.apply(s);

@@ -70,6 +70,73 @@ TEST(Settings, OutOfRangeValuesFallBackToDefaults) {
   std::filesystem::remove_all(dir);
 }
 
+// Local gravity (Results → Local gravity): kept between runs, and a value that is not valid is
+// not applied but said.
+TEST(Settings, LocalGravityRoundTripsAndBecomesTheSettingTheCliWouldMake) {
+  const auto dir = tempDir("gravity");
+  const std::string path = (dir / "settings.json").string();
+  Settings s;
+  EXPECT_EQ(s.gravity.mode, GravityChoice::Mode::kNotSet);
+  EXPECT_FALSE(gravitySettingFor(s.gravity)->set);
+  s.gravity.mode = GravityChoice::Mode::kLatitude;
+  s.gravity.latitude_deg = 60.0;
+  s.gravity.altitude_m = 1000.0;
+  ASSERT_TRUE(saveSettings(s, path).ok());
+  auto back = loadSettings(path);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->gravity, s.gravity);
+  EXPECT_EQ(back->warning, "");
+  const auto g = gravitySettingFor(back->gravity);
+  ASSERT_TRUE(g.ok());
+  // What `icocal calibrate --latitude 60 --altitude 1000` records.
+  EXPECT_EQ(g->g_m_s2, gravityFromLatitude(60.0, 1000.0)->g_m_s2);
+  EXPECT_EQ(g->source, "WGS-84 normal gravity at latitude 60.0000°, altitude 1000 m");
+  EXPECT_TRUE(g->set);
+  s.gravity = {GravityChoice::Mode::kValue, 9.8127, 60.0, 1000.0};
+  ASSERT_TRUE(saveSettings(s, path).ok());
+  back = loadSettings(path);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->gravity, s.gravity);  // the latitude is kept beside the value
+  EXPECT_EQ(gravitySettingFor(back->gravity)->g_m_s2, 9.8127);
+  EXPECT_EQ(gravitySettingFor(back->gravity)->source, "given by the user");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Settings, ALocalGravityThatIsNotValidIsNotAppliedButSaid) {
+  const auto dir = tempDir("gravity_bad");
+  const std::string path = (dir / "settings.json").string();
+  const auto load = [&](const std::string& gravity) {
+    std::ofstream(path) << R"({"window_width": 1600, "gravity": )" << gravity << "}";
+    auto s = loadSettings(path);
+    EXPECT_TRUE(s.ok());
+    EXPECT_EQ(s->window_width, 1600);  // the rest of the file is used
+    EXPECT_EQ(s->gravity, GravityChoice{}) << gravity;
+    return s->warning;
+  };
+  // In g, not m/s²: no place on the Earth has it.
+  std::string w = load(R"({"mode": "value", "m_s2": 1.0})");
+  EXPECT_NE(w.find("local gravity in " + path + " was not used"), std::string::npos) << w;
+  EXPECT_NE(w.find("9.78 at the equator"), std::string::npos) << w;
+  EXPECT_NE(w.find("standard g is assumed"), std::string::npos) << w;
+  w = load(R"({"mode": "latitude", "latitude_deg": 123, "altitude_m": 0})");
+  EXPECT_NE(w.find("between -90 and 90"), std::string::npos) << w;
+  w = load(R"({"mode": "latitude", "latitude_deg": 50, "altitude_m": 20000})");
+  EXPECT_NE(w.find("altitude must be between"), std::string::npos) << w;
+  w = load(R"({"mode": "latitude", "latitude_deg": "fifty"})");
+  EXPECT_NE(w.find("latitude_deg is not a number"), std::string::npos) << w;
+  w = load(R"({"mode": "somewhere"})");
+  EXPECT_NE(w.find("mode is not"), std::string::npos) << w;
+  w = load(R"("60 N")");
+  EXPECT_NE(w.find("not an object"), std::string::npos) << w;
+  // Without the key (a file of an older app): not set, nothing to say.
+  std::ofstream(path) << R"({"window_width": 1600})";
+  const auto old = loadSettings(path);
+  ASSERT_TRUE(old.ok());
+  EXPECT_EQ(old->gravity, GravityChoice{});
+  EXPECT_EQ(old->warning, "");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Settings, XdgDirectories) {
   const char* old_config = std::getenv("XDG_CONFIG_HOME");
   const std::string saved = old_config ? old_config : "";
