@@ -474,6 +474,8 @@ void CaptureController::carryOut(const Request& r, AppState& state) {
       } else {
         refreshSources(state);
         state.connect_error = connectError(r.text, st.error().message, state.sources);
+        if (link_.connected())  // a spec that fails changes nothing
+          state.connect_error += "\nStill connected to " + state.device.spec + ".";
         state.say("Could not connect to " + r.text + ": see the Device panel", 8.0);
       }
       break;

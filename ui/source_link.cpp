@@ -22,16 +22,37 @@ SourceLink::~SourceLink() {
 Status SourceLink::connect(const std::string& spec, AppState& state) {
 #ifdef ICOCAL_UI_WITH_DEVICES
   waitForListing();  // a listing beside the UI thread may have the device's port open
-  disconnect(state);
-  SourceOptions o;  // a simulator opens held still, flat, in the user's hand
+  SourceOptions o;   // a simulator opens held still, flat, in the user's hand
   o.profile = profile_;
-  auto opened = openSource(spec, o);
-  if (!opened) return Error{"cannot open " + spec + ": " + opened.error().message};
-  source_ = std::move(*opened);
-  if (auto st = source_->start(); !st) {
-    source_.reset();
-    return Error{"cannot start " + spec + ": " + st.error().message};
+  // A mistyped or absent device changes nothing: the one connected keeps streaming.
+  const auto openAndStart = [&]() -> Result<std::unique_ptr<ImuSource>> {
+    auto opened = openSource(spec, o);
+    if (!opened) return Error{"cannot open " + spec + ": " + opened.error().message};
+    std::unique_ptr<ImuSource> next = std::move(*opened);
+    if (auto st = next->start(); !st)
+      return Error{"cannot start " + spec + ": " + st.error().message};
+    return next;
+  };
+  if (auto made = makeSource(spec, o); !made)
+    return Error{"cannot open " + spec + ": " + made.error().message};
+  auto next = openAndStart();
+  const std::string previous = state.device.spec;
+  const bool holds_port = source_ && previous != "sim" && previous.rfind("sim:", 0) != 0 &&
+                          previous.rfind("replay:", 0) != 0;
+  if (!next && holds_port) {
+    // Perhaps the same device under another name, whose port the open one holds: close it,
+    // try again, and reopen the old one if the new one still fails.
+    disconnect(state);
+    next = openAndStart();
+    if (!next) {
+      const Error failed = next.error();
+      if (!previous.empty()) static_cast<void>(connect(previous, state));  // as it was
+      return failed;
+    }
   }
+  if (!next) return next.error();
+  disconnect(state);
+  source_ = std::move(*next);
   state.device = {};
   state.device.connected = true;
   state.device.spec = spec;

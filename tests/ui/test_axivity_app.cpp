@@ -281,6 +281,28 @@ TEST_F(UmockdevAxivityApp, ABadSpecListsWhatCanBeOpenedInThePanel) {
   s.request(Action::kConnect, "axivity:CWA40123");
   ASSERT_TRUE(frames(s, c, [&] { return s.device.status == "streaming"; }));
   EXPECT_EQ(s.connect_error, "");
+  // A bad spec typed while a device streams leaves it streaming (closed and reopened only
+  // because the new one might have been the same port by another name).
+  s.request(Action::kConnect, "axivity:/dev/ttyICOCAL_NOPE");
+  frame(s, c);
+  EXPECT_NE(s.connect_error.find("\nStill connected to axivity:CWA40123."), std::string::npos)
+      << s.connect_error;
+  EXPECT_EQ(s.device.spec, "axivity:CWA40123");
+  ASSERT_TRUE(frames(s, c, [&] { return s.device.status == "streaming"; })) << s.device.message;
+  // A mistyped spec does not even touch it; nor does a bad one while on the simulator.
+  s.request(Action::kConnect, "hdi:04d8:0057");
+  frame(s, c);
+  EXPECT_NE(s.connect_error.find("Still connected to axivity:CWA40123."), std::string::npos)
+      << s.connect_error;
+  EXPECT_EQ(s.device.spec, "axivity:CWA40123");
+  EXPECT_EQ(s.device.status, "streaming");
+  s.request(Action::kConnect, "sim");
+  ASSERT_TRUE(frames(s, c, [&] { return s.device.status == "streaming"; }));
+  s.request(Action::kConnect, "serial:/dev/ttyICOCAL_NOPE");
+  frame(s, c);
+  EXPECT_NE(s.connect_error.find("ttyICOCAL_NOPE"), std::string::npos) << s.connect_error;
+  EXPECT_EQ(s.device.spec, "sim");
+  EXPECT_EQ(s.device.status, "streaming");
 }
 
 }  // namespace
