@@ -130,11 +130,14 @@ void CaptureController::useDevice(const SensorIdentity& device, AppState& state)
 }
 
 Status CaptureController::connect(const std::string& spec, AppState& state, bool confirmed) {
+  const std::string previous = link_.connected() ? state.device.spec : std::string();
   if (auto st = link_.connect(spec, state); !st) return st;
   if (!confirmed && keeper_.wouldSetAside(link_.identity())) {
-    // Another sensor: its poses cannot join this session. Ask before setting it aside.
+    // Another sensor: its poses cannot join this session. Ask before setting it aside, with
+    // the session's own sensor streaming again meanwhile.
     const std::string name = link_.identity().name;
     link_.disconnect(state);
+    if (!previous.empty()) static_cast<void>(link_.connect(previous, state));
     const std::size_t n = session().observations().size();
     state.confirm = Confirmation{
         "Connect another sensor?",

@@ -149,6 +149,36 @@ TEST(Sessions, TheAppAsksBeforeSettingASessionAside) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Sessions, AskingToConnectAnotherSensorKeepsTheSessionsOwnStreaming) {
+  // A session of sim:1 with a pose; the user types sim:2 (another serial): the app asks
+  // before setting the session aside, and meanwhile sim:1 streams as before.
+  const auto dir = tempDir("another");
+  AppOptions o;
+  o.journal = (dir / "session.jsonl").string();
+  o.source = "sim:1";
+  o.config_dir = dir.string();
+  AppState state;
+  CaptureController c(o, state);
+  ASSERT_TRUE(c.start(state));
+  ASSERT_EQ(state.device.spec, "sim:1");
+  ASSERT_TRUE(c.session().addObservation(poseAt(1)));
+  state.request(Action::kConnect, "sim:2");
+  c.apply(state);
+  ASSERT_TRUE(state.confirm.has_value());
+  EXPECT_NE(state.confirm->question.find("is not the sensor of the current session"),
+            std::string::npos)
+      << state.confirm->question;
+  EXPECT_TRUE(state.device.connected);
+  EXPECT_EQ(state.device.spec, "sim:1");
+  EXPECT_EQ(c.session().observations().size(), 1u);
+  state.requests.push_back(state.confirm->on_yes);  // "Connect and set the session aside"
+  state.confirm.reset();
+  c.apply(state);
+  EXPECT_EQ(state.device.spec, "sim:2");
+  EXPECT_TRUE(c.session().observations().empty());
+  std::filesystem::remove_all(dir);
+}
+
 TEST(FileDialog, ZenityAndKdialogCommandLines) {
   DialogRequest r;
   r.kind = DialogKind::kSave;
