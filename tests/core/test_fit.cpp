@@ -8,19 +8,12 @@
 #include <Eigen/Dense>
 
 #include "core/model/fit.hpp"
+#include "tests/support/adxl_truth.hpp"
 
 namespace icocal {
 namespace {
 
-/// An ADXL345-sized truth: sensitivities a few % off, ±1 % cross-axis, offsets of 100–200 mg.
-Calibration adxlTruth() {
-  Calibration c;
-  c.S << 1.04, 0.008, -0.006,  //
-      0.008, 0.97, 0.009,      //
-      -0.006, 0.009, 1.02;
-  c.O << 0.12, -0.09, 0.21;
-  return c;
-}
+using test_support::adxlTruth;
 
 /// V for a true gravity direction a: a = S (V + O) ⇒ V = S⁻¹ a − O.
 Vec3 reading(const Calibration& truth, const Vec3& a) {

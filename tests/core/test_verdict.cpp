@@ -21,18 +21,12 @@
 #include "core/model/fit.hpp"
 #include "core/model/gravity.hpp"
 #include "core/model/outliers.hpp"
+#include "tests/support/adxl_truth.hpp"
 
 namespace icocal {
 namespace {
 
-Calibration adxlTruth() {
-  Calibration c;
-  c.S << 1.04, 0.008, -0.006,  //
-      0.008, 0.97, 0.009,      //
-      -0.006, 0.009, 1.02;
-  c.O << 0.12, -0.09, 0.21;
-  return c;
-}
+using test_support::adxlTruth;
 
 /// A session of realistic poses, from the simulator (simulatedPose): each hold 2 s at 100 Hz
 /// of 4 mg white noise per axis (its mean has 0.28 mg of noise, and says so in its covariance)
