@@ -68,6 +68,8 @@ struct StreamArgs {
   std::string profile_dir;
   double sim_rate_hz = 100.0;
   double sim_speed = 1.0;
+  double sim_pose_error_mg = SimulatedSensor::kMemsPoseErrorG * 1e3;
+  double sim_noise_correlation_s = SimulatedSensor::kMemsNoiseCorrelationS;
   bool fast = false;
 };
 
@@ -86,6 +88,8 @@ int runStream(const StreamArgs& args) {
   options.profile_dir = args.profile_dir;
   options.sim_rate_hz = args.sim_rate_hz;
   options.sim_speed = args.sim_speed;
+  options.sim_pose_error_g = args.sim_pose_error_mg / 1e3;
+  options.sim_noise_correlation_s = args.sim_noise_correlation_s;
   options.replay_speed = args.fast ? 0.0 : 1.0;
   auto opened = openSource(args.source, options);
   if (!opened) {
@@ -229,6 +233,15 @@ void addStreamCommand(CLI::App& cli, Run& run) {
                   "Run the simulator this many times faster than real time (its timestamps "
                   "unchanged: a 60 s tour at 30 takes 2 s); 1 to 1000")
       ->capture_default_str();
+  cmd->add_option("--sim-pose-error", args->sim_pose_error_mg,
+                  "Per-hold model error of the simulator, mg rms per axis (a MEMS part: 2; 0: "
+                  "the ideal model)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 50.0));
+  cmd->add_option("--sim-noise-correlation", args->sim_noise_correlation_s,
+                  "Correlation time of the simulator's AR(1) noise, s (hand-held: 0.1; 0: white)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   cmd->add_flag("--fast", args->fast, "Replay a recording as fast as possible");
   cmd->callback([args, &run] { run = [args] { return runStream(*args); }; });
 }

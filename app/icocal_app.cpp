@@ -26,6 +26,15 @@ int main(int argc, char** argv) {
   cli.add_option("--profile", o.profile,
                  "device profile (name or .json file) for the devices opened, instead of the one "
                  "matching their USB ids");
+  double sim_pose_error_mg = icocal::SimulatedSensor::kMemsPoseErrorG * 1e3;
+  cli.add_option("--sim-pose-error", sim_pose_error_mg,
+                 "simulator (--source sim, --demo-tour): per-hold model error, mg rms per axis, "
+                 "redrawn at each new hold (default 2, a MEMS part; 0: the ideal model)")
+      ->check(CLI::Range(0.0, 50.0));
+  cli.add_option("--sim-noise-correlation", o.sim_noise_correlation_s,
+                 "simulator: correlation time of its AR(1) noise, s (default 0.1, a hand-held "
+                 "hold; 0: white)")
+      ->check(CLI::Range(0.0, 10.0));
   cli.add_option("--shader-dir", o.shader_dir, "read the GLSL shaders from this directory");
   cli.add_option("--config-dir", o.config_dir, "settings directory (default: XDG config dir)");
   cli.add_flag("--ephemeral", o.ephemeral, "neither read nor write settings");
@@ -41,6 +50,7 @@ int main(int argc, char** argv) {
   cli.add_option("--layout-report", o.layout_report,
                  "with --screenshot: write what text is cut or overlaps in the last frame");
   CLI11_PARSE(cli, argc, argv);
+  o.sim_pose_error_g = sim_pose_error_mg / 1e3;
   if (!size.empty()) {
     int w = 0, h = 0;
     char tail = 0;

@@ -1,7 +1,13 @@
 // The `sim` source: a virtual ADXL345 (core/capture/simulator.hpp) in a reader thread, paced in
-// real time. Its orientation is held where the caller sets it, or follows a scripted tour.
+// real time. Its orientation is held where the caller sets it, or follows a scripted tour. By
+// default it is as imperfect as a real MEMS part, in both: AR(1) noise (SensorNoise) and a
+// per-hold model error, a fixed bias redrawn at each new hold (SourceOptions::sim_pose_error_g,
+// kSimNewHoldDeg).
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <random>
 #include <thread>
@@ -16,9 +22,11 @@ class SimulatedSource final : public ImuSource, public SimulatorControl {
   SimulatedSource(std::uint64_t seed, const SourceOptions& options)
       : ImuSource(options),
         seed_(seed),
-        sensor_(SimulatedSensor::adxl345(seed,
-                                         options.sim_rate_hz > 0.0 ? options.sim_rate_hz : 100.0)),
-        rng_(seed ^ 0x5eed) {
+        sensor_(imperfect(
+            SimulatedSensor::adxl345(seed, options.sim_rate_hz > 0.0 ? options.sim_rate_hz : 100.0),
+            options)),
+        rng_(seed ^ 0x5eed),
+        noise_(sensor_, options.sim_rate_hz > 0.0 ? options.sim_rate_hz : 100.0) {
     info_.transport = Transport::Sim;
     info_.name = "simulated ADXL345 (seed " + std::to_string(seed) + ")";
     info_.serial = "sim-" + std::to_string(seed);
@@ -95,7 +103,8 @@ class SimulatedSource final : public ImuSource, public SimulatorControl {
               gap = true;
               continue;
             }
-            s = sensor_.read(orientation_.inverse() * Vec3::UnitZ(), t, rng_);
+            const Vec3 gravity = orientation_.inverse() * Vec3::UnitZ();
+            s = sensor_.readWithError(gravity, t, noise_.next(rng_) + holdError(gravity));
             if (gap) s.flags |= kSampleSequenceGap;
             gap = false;
           }
@@ -107,6 +116,27 @@ class SimulatedSource final : public ImuSource, public SimulatorControl {
   }
 
  private:
+  static SimulatedSensor imperfect(SimulatedSensor sensor, const SourceOptions& options) {
+    sensor.pose_error_g = std::max(0.0, options.sim_pose_error_g);
+    sensor.noise_correlation_s = std::max(0.0, options.sim_noise_correlation_s);
+    return sensor;
+  }
+
+  // Held by hand: the model error of the hold at this direction of gravity (body frame), drawn
+  // anew when the direction has turned more than kSimNewHoldDeg from where it was drawn.
+  // Caller holds mutex_.
+  Vec3 holdError(const Vec3& gravity) {
+    if (sensor_.pose_error_g <= 0.0) return Vec3::Zero();
+    const double cos_new = std::cos(kSimNewHoldDeg * std::numbers::pi / 180.0);
+    if (!hold_drawn_ || gravity.normalized().dot(hold_direction_) < cos_new) {
+      std::normal_distribution<double> error(0.0, sensor_.pose_error_g);
+      hold_error_ = Vec3(error(rng_), error(rng_), error(rng_));
+      hold_direction_ = gravity.normalized();
+      hold_drawn_ = true;
+    }
+    return hold_error_;
+  }
+
   // Caller holds mutex_ (or is the constructor).
   void startTour(TourOptions options, double t_start) {
     options.rate_hz = info_.rate_hz;
@@ -122,6 +152,10 @@ class SimulatedSource final : public ImuSource, public SimulatorControl {
   SimulatedSensor sensor_;
   mutable std::mutex mutex_;
   std::mt19937_64 rng_;
+  SensorNoise noise_;  // held by hand (a tour has its own)
+  bool hold_drawn_ = false;
+  Vec3 hold_direction_ = Vec3::UnitZ();
+  Vec3 hold_error_ = Vec3::Zero();
   std::optional<SimulatedTour> tour_;
   double tour_start_t_ = 0.0;
   double next_t_ = 0.0;  // timestamp of the next sample (s)

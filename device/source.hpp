@@ -85,12 +85,27 @@ struct SourceOptions {
   bool sim_tour = true;          ///< sim: play the scripted tour (else hold the set orientation)
   TourOptions sim_tour_options;  ///< sim: tour parameters (rate_hz and seed are overridden)
   double sim_dropout_probability = 0.0;  ///< sim: chance a sample is lost
+  /// sim: per-hold model error (g rms per axis), a fixed bias redrawn at each new hold: each
+  /// hold of the tour, and by hand each time gravity's direction in the body has turned more
+  /// than kSimNewHoldDeg from where the current one was drawn. Realistic by default (a MEMS
+  /// part, SimulatedSensor::kMemsPoseErrorG = 2 mg); 0: the ideal model.
+  double sim_pose_error_g = SimulatedSensor::kMemsPoseErrorG;
+  /// sim: correlation time of the noise (s), AR(1) at the same rms (SensorNoise). Realistic by
+  /// default (a hand-held hold, SimulatedSensor::kMemsNoiseCorrelationS = 0.1 s); 0: white.
+  double sim_noise_correlation_s = SimulatedSensor::kMemsNoiseCorrelationS;
   std::string profile_dir;  ///< where device profiles are; empty: ICOCAL_PROFILE_DIR or built-in
   std::string profile;      ///< force this profile (name or file) instead of matching VID/PID
   /// hid, usb, serial: how often an unplugged device is looked for (a USB device is also
   /// reopened as soon as libusb reports its arrival, where libusb has hot-plug events).
   std::chrono::milliseconds rescan_interval{250};
 };
+
+/// The `sim` source held by hand: a turn of gravity's direction in the body by more than this
+/// (degrees) from where the current hold's model error was drawn starts a new hold, with a new
+/// error. More than a hand's tremor (~0.1°, ui/held_sensor.hpp) and two 1° key steps, far less
+/// than the angle between neighbouring targets (63.4°). Turns about the vertical change nothing
+/// an accelerometer feels and do not count.
+inline constexpr double kSimNewHoldDeg = 3.0;
 
 /// Controls of the simulated sensor, for the GUI to drag the virtual device.
 class SimulatorControl {

@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "core/capture/simulator.hpp"
+
 namespace icocal::ui {
 
 /// How the app is run (from icocal-app's command line).
@@ -26,6 +28,10 @@ struct AppOptions {
   bool trace = false;         ///< print notices, named widget rectangles and captures to stdout
   std::string shot_dir;       ///< SIGUSR1 writes the next frame to DIR/shot-N.png
   std::string layout_report;  ///< with --screenshot: check the last frame's text (layout_check)
+  /// The built-in simulator (`--source sim` and the demo tour): per-hold model error (g rms per
+  /// axis) and the correlation time of its noise (s); a MEMS part's by default, 0: ideal.
+  double sim_pose_error_g = SimulatedSensor::kMemsPoseErrorG;
+  double sim_noise_correlation_s = SimulatedSensor::kMemsNoiseCorrelationS;
 };
 
 /// Runs the app; returns the process exit status (0 on success, 1 with a message on stderr).

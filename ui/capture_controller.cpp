@@ -69,7 +69,9 @@ std::string connectError(const std::string& spec, std::string message,
 }  // namespace
 
 CaptureController::CaptureController(const AppOptions& options, AppState& state)
-    : options_(options), keeper_(journalPathFor(options)), link_(options.profile) {
+    : options_(options),
+      keeper_(journalPathFor(options)),
+      link_(options.profile, options.sim_pose_error_g, options.sim_noise_correlation_s) {
   state.demo_tour = options.demo_tour;
   buffer_.resize(8192);
 }
@@ -85,7 +87,8 @@ Status CaptureController::start(AppState& state) {
   session().setMode(state.settings.auto_capture ? CaptureMode::kAuto : CaptureMode::kManual);
 
   if (options_.demo_tour) {
-    demo_ = std::make_unique<DemoTour>(demoSpeed(options_));
+    demo_ = std::make_unique<DemoTour>(demoSpeed(options_), options_.sim_pose_error_g,
+                                       options_.sim_noise_correlation_s);
     useDevice(demo_->identity(), state);
     state.device.connected = true;
     state.device.is_simulator = true;

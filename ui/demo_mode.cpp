@@ -2,13 +2,17 @@
 
 namespace icocal::ui {
 
-DemoTour::DemoTour(int samples_per_frame) : samples_per_frame_(samples_per_frame) {
+DemoTour::DemoTour(int samples_per_frame, double pose_error_g, double noise_correlation_s)
+    : samples_per_frame_(samples_per_frame) {
   TourOptions tour;
   tour.seed = 7;
   tour.hold_s = 3.0;
   tour.move_s = 2.0;
   tour.tilt_error_deg = 3.0;
-  tour_ = std::make_unique<SimulatedTour>(SimulatedSensor::adxl345(7), tour);
+  SimulatedSensor sensor = SimulatedSensor::adxl345(7);
+  sensor.pose_error_g = pose_error_g;
+  sensor.noise_correlation_s = noise_correlation_s;
+  tour_ = std::make_unique<SimulatedTour>(sensor, tour);
 }
 
 SensorIdentity DemoTour::identity() const {

@@ -18,7 +18,10 @@ class DemoTour {
   /// …and 8 (about 5× real time at 60 frames/s) when a person watches.
   static constexpr int kSamplesPerFrameInteractive = 8;
 
-  explicit DemoTour(int samples_per_frame);
+  /// The simulated part has this per-hold model error (g rms per axis) and noise correlation
+  /// time (s): a MEMS part's by default, 0 for the ideal sensor.
+  explicit DemoTour(int samples_per_frame, double pose_error_g = SimulatedSensor::kMemsPoseErrorG,
+                    double noise_correlation_s = SimulatedSensor::kMemsNoiseCorrelationS);
 
   /// The identity the session is given.
   SensorIdentity identity() const;

@@ -10,7 +10,10 @@
 
 namespace icocal::ui {
 
-SourceLink::SourceLink(std::string profile) : profile_(std::move(profile)) {}
+SourceLink::SourceLink(std::string profile, double sim_pose_error_g, double sim_noise_correlation_s)
+    : profile_(std::move(profile)),
+      sim_pose_error_g_(sim_pose_error_g),
+      sim_noise_correlation_s_(sim_noise_correlation_s) {}
 
 SourceLink::~SourceLink() {
 #ifdef ICOCAL_UI_WITH_DEVICES
@@ -24,6 +27,8 @@ Status SourceLink::connect(const std::string& spec, AppState& state) {
   waitForListing();  // a listing beside the UI thread may have the device's port open
   SourceOptions o;   // a simulator opens held still, flat, in the user's hand
   o.profile = profile_;
+  o.sim_pose_error_g = sim_pose_error_g_;
+  o.sim_noise_correlation_s = sim_noise_correlation_s_;
   // A mistyped or absent device changes nothing: the one connected keeps streaming.
   const auto openAndStart = [&]() -> Result<std::unique_ptr<ImuSource>> {
     auto opened = openSource(spec, o);

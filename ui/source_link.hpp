@@ -29,7 +29,9 @@ namespace icocal::ui {
 
 class SourceLink {
  public:
-  explicit SourceLink(std::string profile);
+  /// `profile`: forced on the devices opened (empty: by their ids); a simulator opened gets
+  /// this per-hold model error (g rms) and noise correlation time (s).
+  SourceLink(std::string profile, double sim_pose_error_g, double sim_noise_correlation_s);
   ~SourceLink();
   SourceLink(const SourceLink&) = delete;
   SourceLink& operator=(const SourceLink&) = delete;
@@ -90,6 +92,8 @@ class SourceLink {
   void record(std::span<const Sample> samples, AppState& state);
 
   std::string profile_;
+  double sim_pose_error_g_;
+  double sim_noise_correlation_s_;
   std::unique_ptr<ImuSource> source_;
   std::unique_ptr<CsvRecorder> recorder_;
   std::chrono::steady_clock::time_point rate_start_ = std::chrono::steady_clock::now();

@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
+#include <random>
 #include <thread>
 #include <vector>
 
@@ -95,8 +97,17 @@ TEST(SimSource, StartRefusesAnUnopenedSource) {
   EXPECT_NE(started.error().message.find("not open"), std::string::npos);
 }
 
-TEST(SimSource, HeldOrientationGivesTheTrueReadingWithDatasheetNoise) {
+/// Options of the ideal simulated sensor (the model exactly, white noise), for the tests of the
+/// model and the datasheet noise; the default is as imperfect as a real part.
+SourceOptions idealSensor() {
   SourceOptions options;
+  options.sim_pose_error_g = 0.0;
+  options.sim_noise_correlation_s = 0.0;
+  return options;
+}
+
+TEST(SimSource, HeldOrientationGivesTheTrueReadingWithDatasheetNoise) {
+  SourceOptions options = idealSensor();
   options.sim_rate_hz = 4000.0;
   options.sim_tour = false;
   auto source = openSource("sim:3", options);
@@ -184,9 +195,10 @@ TEST(SimSource, DropoutsAreFlaggedAndCounted) {
               0.05, 0.02);
 }
 
-// Averages each hold of the tour (inner 80 %), fits, and compares with the truth.
+// Averages each hold of the tour (inner 80 %), fits, and compares with the truth: on the ideal
+// sensor, whose holds' white-noise covariance the test computes (the realistic tour is below).
 TEST(SimSource, ScriptedTourTrueParametersAreRecoveredByTheFit) {
-  SourceOptions options;
+  SourceOptions options = idealSensor();
   options.sim_rate_hz = 10000.0;
   options.sim_tour = true;
   options.sim_tour_options.time_scale = 0.04;  // hold 0.12 s = 1200 samples, move 0.08 s
@@ -236,6 +248,150 @@ TEST(SimSource, ScriptedTourTrueParametersAreRecoveredByTheFit) {
         << kParameterNames[i];
     EXPECT_LT(fit->standard_errors[i], 2e-3) << kParameterNames[i];
   }
+}
+
+/// Mean reading (g) of `n` samples of a source held at `d`, taken after the turn: what was read
+/// before setOrientation returned is dropped (the reader publishes under the same lock).
+Vec3 holdMean(ImuSource& sim, const Vec3& d, std::size_t n, std::vector<Sample>* kept = nullptr) {
+  sim.simulator()->setOrientation(SimulatedTour::orientationFor(d));
+  std::vector<Sample> buffer(4096);
+  while (sim.read(buffer) > 0) {
+  }
+  const std::vector<Sample> samples = collect(sim, n);
+  EXPECT_GE(samples.size(), n);
+  Vec3 mean = Vec3::Zero();
+  for (std::size_t k = 0; k < n && k < samples.size(); ++k)
+    mean += Vec3(samples[k].axes[0], samples[k].axes[1], samples[k].axes[2]) / 256.0;
+  if (kept) *kept = samples;
+  return mean / static_cast<double>(n);
+}
+
+/// Lag-1 autocorrelation of the x counts about their mean.
+double lagOneCorrelation(const std::vector<Sample>& s) {
+  double mean = 0.0;
+  for (const Sample& x : s) mean += x.axes[0] / static_cast<double>(s.size());
+  double c0 = 0.0, c1 = 0.0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    c0 += (s[k].axes[0] - mean) * (s[k].axes[0] - mean);
+    if (k > 0) c1 += (s[k].axes[0] - mean) * (s[k - 1].axes[0] - mean);
+  }
+  return c1 / c0;
+}
+
+// The app's simulator held by hand is as imperfect as a real part by default: AR(1) noise
+// (τ = 0.1 s) and a fixed model error per hold (2 mg rms per axis), kept while the hand only
+// trembles and drawn anew when it turns the sensor to a new orientation (> kSimNewHoldDeg).
+TEST(SimSource, HeldByHandItIsAsImperfectAsARealPart) {
+  SourceOptions options;  // the defaults: a MEMS part
+  EXPECT_EQ(options.sim_pose_error_g, SimulatedSensor::kMemsPoseErrorG);
+  EXPECT_EQ(options.sim_noise_correlation_s, SimulatedSensor::kMemsNoiseCorrelationS);
+  options.sim_tour = false;
+  options.sim_speed = 1000.0;  // 60 s of samples at 100 Hz in 60 ms
+  auto source = openSource("sim:21", options);
+  ASSERT_TRUE(source.ok()) << source.error().message;
+  ImuSource& sim = **source;
+  ASSERT_TRUE(sim.start().ok());
+  const SimulatedSensor sensor = sim.simulator()->sensor();
+  EXPECT_EQ(sensor.pose_error_g, 0.002);
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const std::size_t n = 6000;  // a mean's noise: 4 mg · √(19 / 6000) ≈ 0.23 mg per axis
+  std::vector<Vec3> errors;    // each hold's mean minus the model's reading
+  double small_turn_ms = 0.0;  // mean square change over a 1° turn (g²)
+  std::vector<Sample> samples;
+  for (int hold = 0; hold < 16; ++hold) {
+    const Vec3 d = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
+    const Vec3 first = holdMean(sim, d, n, &samples);
+    errors.push_back(first - sensor.idealReading(d));
+    // A 1° turn (a hand settling): the same hold, the same error; only the noise differs.
+    const Vec3 axis = d.unitOrthogonal();
+    const Vec3 turned = Eigen::AngleAxisd(1.0 * std::numbers::pi / 180.0, axis) * d;
+    const Vec3 second = holdMean(sim, turned, n);
+    small_turn_ms += ((second - sensor.idealReading(turned)) - errors.back()).squaredNorm() / 3.0;
+    if (hold == 0) {
+      // AR(1): ρ = e^(−1/(0.1 s · 100 Hz)) = 0.905, less the white rounding to counts
+      // (1/12 count² beside 1.05 count²): 0.84.
+      EXPECT_GT(lagOneCorrelation(samples), 0.75);
+      EXPECT_LT(lagOneCorrelation(samples), 0.92);
+    }
+  }
+  sim.stop();
+  double ms = 0.0;
+  for (const Vec3& e : errors) ms += e.squaredNorm() / 3.0;
+  const double rms_mg = std::sqrt(ms / static_cast<double>(errors.size())) * 1e3;
+  // 2 mg of model error beside ~0.23 mg of noise (48 values: the rms within ±25 %).
+  EXPECT_GT(rms_mg, 1.5);
+  EXPECT_LT(rms_mg, 2.6);
+  // Over a 1° turn only the noise of the two means: √2 · 0.23 ≈ 0.33 mg (not 2.8 mg).
+  EXPECT_LT(std::sqrt(small_turn_ms / 16.0) * 1e3, 0.8);
+
+  // The ideal sensor, asked for: no model error, white noise.
+  SourceOptions ideal = idealSensor();
+  ideal.sim_tour = false;
+  ideal.sim_speed = 1000.0;
+  auto exact = openSource("sim:21", ideal);
+  ASSERT_TRUE(exact.ok());
+  ASSERT_TRUE((*exact)->start().ok());
+  double ideal_ms = 0.0;
+  for (int hold = 0; hold < 8; ++hold) {
+    const Vec3 d = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
+    ideal_ms += (holdMean(**exact, d, n, &samples) - sensor.idealReading(d)).squaredNorm() / 3.0;
+    if (hold == 0) EXPECT_LT(std::abs(lagOneCorrelation(samples)), 0.06);
+  }
+  (*exact)->stop();
+  // White noise of a 6000-sample mean: 4 mg / √6000 = 0.05 mg.
+  EXPECT_LT(std::sqrt(ideal_ms / 8.0) * 1e3, 0.15);
+}
+
+// The scripted tour too: each hold carries its own model error, and the noise is AR(1). Read
+// through the true calibration, a hold's |a| is off 1 g by about the 2 mg error along gravity
+// (plus the hold mean's noise, ~1 mg: 4.4× a white-noise mean's), against 0.26 mg on the ideal
+// sensor.
+TEST(SimSource, TheScriptedTourIsAsImperfectAsARealPart) {
+  const auto holdNormErrorsMg = [](SourceOptions options) {
+    options.sim_tour = true;
+    options.sim_speed = 1000.0;  // the 60 s tour in 60 ms
+    auto source = openSource("sim:11", options);
+    EXPECT_TRUE(source.ok());
+    ImuSource& sim = **source;
+    EXPECT_TRUE(sim.start().ok());
+    std::vector<Sample> samples, buffer(4096);
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::size_t n = sim.read(buffer);
+      samples.insert(samples.end(), buffer.begin(),
+                     buffer.begin() + static_cast<std::ptrdiff_t>(n));
+      if (n == 0 && sim.status() == ConnectionStatus::Ended) break;
+      if (n == 0) std::this_thread::sleep_for(2ms);
+    }
+    sim.stop();
+    EXPECT_EQ(sim.status(), ConnectionStatus::Ended);
+    const Calibration truth = sim.simulator()->sensor().truth;
+    std::vector<double> errors;
+    for (int k = 0; k < 12; ++k) {  // holds of 3 s after moves of 2 s: the inner 2.4 s
+      const double begin = k * 5.0 + 2.0 + 0.3, end = (k + 1) * 5.0 - 0.3;
+      Vec3 mean = Vec3::Zero();
+      double count = 0;
+      for (const Sample& s : samples)
+        if (s.t >= begin && s.t < end) {
+          mean += Vec3(s.axes[0], s.axes[1], s.axes[2]) / 256.0;
+          ++count;
+        }
+      EXPECT_GT(count, 200) << k;
+      errors.push_back((truth.apply(mean / count).norm() - 1.0) * 1e3);
+    }
+    return errors;
+  };
+  const auto rms = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x * x;
+    return std::sqrt(s / static_cast<double>(v.size()));
+  };
+  const double realistic = rms(holdNormErrorsMg(SourceOptions{}));
+  const double ideal = rms(holdNormErrorsMg(idealSensor()));
+  EXPECT_GT(realistic, 1.0);
+  EXPECT_LT(realistic, 4.0);
+  EXPECT_LT(ideal, 0.6);
 }
 
 }  // namespace
