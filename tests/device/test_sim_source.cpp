@@ -316,12 +316,15 @@ TEST(SimSource, HeldByHandItIsAsImperfectAsARealPart) {
     }
   }
   sim.stop();
-  double ms = 0.0;
-  for (const Vec3& e : errors) ms += e.squaredNorm() / 3.0;
-  const double rms_mg = std::sqrt(ms / static_cast<double>(errors.size())) * 1e3;
-  // 2 mg of model error beside ~0.23 mg of noise (48 values: the rms within ±25 %).
-  EXPECT_GT(rms_mg, 1.5);
-  EXPECT_LT(rms_mg, 2.6);
+  // Their spread from hold to hold (one error for all would spread by the noise alone): 2 mg of
+  // model error beside ~0.23 mg of noise (45 degrees of freedom: within ±25 %).
+  Vec3 centre = Vec3::Zero();
+  for (const Vec3& e : errors) centre += e / static_cast<double>(errors.size());
+  double ss = 0.0;
+  for (const Vec3& e : errors) ss += (e - centre).squaredNorm();
+  const double sd_mg = std::sqrt(ss / (3.0 * static_cast<double>(errors.size() - 1))) * 1e3;
+  EXPECT_GT(sd_mg, 1.5);
+  EXPECT_LT(sd_mg, 2.6);
   // Over a 1° turn only the noise of the two means: √2 · 0.23 ≈ 0.33 mg (not 2.8 mg).
   EXPECT_LT(std::sqrt(small_turn_ms / 16.0) * 1e3, 0.8);
 
@@ -389,7 +392,7 @@ TEST(SimSource, TheScriptedTourIsAsImperfectAsARealPart) {
   };
   const double realistic = rms(holdNormErrorsMg(SourceOptions{}));
   const double ideal = rms(holdNormErrorsMg(idealSensor()));
-  EXPECT_GT(realistic, 1.0);
+  EXPECT_GT(realistic, 1.3);  // AR(1) noise alone gives 0.87 mg here
   EXPECT_LT(realistic, 4.0);
   EXPECT_LT(ideal, 0.6);
 }
