@@ -190,8 +190,11 @@ class ResultsPanel final : public Panel {
                       ImGui::GetColorU32(colour), 2.0f);
     ImGui::SetCursorScreenPos(ImVec2(p.x + 12 * state.scale, p.y));
     ImGui::PushFont(largeFont());
-    ImGui::TextColored(colour, "%s",
-                       good ? "Good enough" : (s.fit ? "Not yet" : "Collecting poses"));
+    const char* word = good ? "Good enough" : (s.fit ? "Not yet" : "Collecting poses");
+    ImGui::TextColored(colour, "%s", word);
+    std::string traced = word;
+    for (const std::string& r : s.verdict.reasons) traced += " | " + r;
+    state.texts.emplace_back("results_verdict", traced);
     ImGui::PopFont();
     (void)w;
     ImGui::PushTextWrapPos(0);

@@ -224,9 +224,21 @@ class E2E : public ::testing::Test {
   XServer x_;
 };
 
+/// The last "text NAME ..." line the app printed for NAME ("" when none).
+std::string lastText(const AppUnderTest& app, const std::string& name) {
+  const std::string prefix = "text " + name + " ";
+  std::string last;
+  std::istringstream in(app.log);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(prefix, 0) == 0) last = line.substr(prefix.size());
+  return last;
+}
+
 TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
   ASSERT_FALSE(x_.display().empty()) << "Xvfb did not start";
   const std::string journal = (dir_ / "session.jsonl").string();
+  // The simulator as imperfect as a real part (its default): AR(1) noise (0.1 s) and 2 mg of
+  // model error per hold.
   AppUnderTest app({"--source", "sim", "--journal", journal, "--config-dir",
                     (dir_ / "config").string(), "--trace", "--shot-dir", (dir_ / "shots").string()},
                    {"DISPLAY=" + x_.display(), "ICOCAL_FILE_DIALOG=none",
@@ -283,6 +295,26 @@ TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
   ASSERT_EQ(app.poses_, 12u);
   app.pump(1s);
   shot(app, "3-twelve-poses");
+  // A verdict a clinician can act on, and honest about a real part: "Good enough" with no pose
+  // flagged as an outlier, or "Not yet" only because a standard error is at its limit (at 2 mg
+  // per hold, 12 poses are at the edge of 0.2 %: docs/gui.md), never a false outlier.
+  const std::string verdict = lastText(app, "results_verdict");
+  std::printf("verdict at 12 poses: %s\n", verdict.c_str());
+  if (verdict.rfind("Good enough |", 0) == 0) {
+    EXPECT_NE(verdict.find("No outlier pose"), std::string::npos) << verdict;
+  } else {
+    ASSERT_EQ(verdict.rfind("Not yet | ", 0), 0u) << verdict;
+    for (std::size_t at = verdict.find(" | "); at != std::string::npos;) {
+      const std::size_t next = verdict.find(" | ", at + 3);
+      const std::string reason =
+          verdict.substr(at + 3, next == std::string::npos ? std::string::npos : next - at - 3);
+      EXPECT_EQ(reason.rfind("Standard error of S", 0), 0u) << reason;
+      const std::size_t is = reason.find(" is ");
+      ASSERT_NE(is, std::string::npos) << reason;
+      EXPECT_LT(std::stod(reason.substr(is + 4)), 0.0040) << reason;  // 2× the limit
+      at = next;
+    }
+  }
 
   // Undo: the pose is removed, and the hold (still going on) is taken again by auto-capture.
   app.markPoses();
@@ -330,16 +362,6 @@ TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
   ASSERT_GE(app.verify.size(), 3u) << app.log;
   for (double v : app.verify) EXPECT_NEAR(v, 1.0, 0.010);
   shot(app, "5-verified");
-}
-
-/// The last "text NAME ..." line the app printed for NAME ("" when none).
-std::string lastText(const AppUnderTest& app, const std::string& name) {
-  const std::string prefix = "text " + name + " ";
-  std::string last;
-  std::istringstream in(app.log);
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind(prefix, 0) == 0) last = line.substr(prefix.size());
-  return last;
 }
 
 // Issue 10: local gravity set in the window (Results → Set…), as a clinician would: a value in g
