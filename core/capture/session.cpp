@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string_view>
 
 #include "core/capture/journal.hpp"
 
@@ -540,6 +541,35 @@ void Session::judge() {
 
 namespace {
 
+/// The advice of judgeFit's standard-error lines; judgePoses, which knows the poses, makes it
+/// precise when holding longer cannot help.
+constexpr std::string_view kMorePosesOrLonger = "): take more poses or hold each longer.";
+
+/// When the per-pose model error outweighs a typical hold's own noise, a longer hold cannot
+/// bring a standard error down, only more poses can: say so instead of "or hold each longer".
+void adviseMorePoses(std::vector<std::string>& fails, std::span<const Observation> poses,
+                     double model_error_g) {
+  std::vector<double> noise;
+  for (const Observation& o : poses)
+    if (o.covariance.allFinite() && o.covariance.trace() > 0.0)
+      noise.push_back(std::sqrt(o.covariance.trace() / 3.0));
+  if (noise.empty() || !(model_error_g > 0.0)) return;
+  std::nth_element(noise.begin(), noise.begin() + static_cast<std::ptrdiff_t>(noise.size() / 2),
+                   noise.end());
+  const double hold = noise[noise.size() / 2];
+  if (model_error_g < hold) return;
+  const std::string advice =
+      "): take more poses, e.g. another tour of the targets (holding each " +
+      format("longer does not help: the part's %.1f mg", model_error_g * 1e3) +
+      format(" of per-pose error outweighs a hold's %.1f mg of noise).", hold * 1e3);
+  for (std::string& line : fails) {
+    if (line.size() >= kMorePosesOrLonger.size() &&
+        line.compare(line.size() - kMorePosesOrLonger.size(), kMorePosesOrLonger.size(),
+                     kMorePosesOrLonger) == 0)
+      line.replace(line.size() - kMorePosesOrLonger.size(), kMorePosesOrLonger.size(), advice);
+  }
+}
+
 std::string poseName(std::span<const Observation> poses, std::size_t i, bool capital,
                      std::size_t bouts = 0) {
   if (i < bouts)
@@ -593,6 +623,8 @@ PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit
   out.outliers = checkOutliers(poses, fit, fit_options, th.outliers);
   out.temperature_span_c = temperatureSpan(poses);
   std::vector<std::string> fails = out.judged.fails, passes = out.judged.passes;
+  adviseMorePoses(fails, poses.subspan(std::min(bouts, poses.size())),
+                  fit_options.pose_model_error_g);
   const OutlierReport& test = out.outliers;
   std::vector<bool> named(poses.size(), false);
   for (std::size_t i : test.outliers) {
@@ -702,7 +734,7 @@ FitJudgement judgeFit(const FitResult& f, double residual_rms_mg, const VerdictT
                         (is_offset ? format("%.2f mg", se * 1000.0) + " (limit " +
                                          format("%.1f mg", limit * 1000.0)
                                    : format("%.4f", se) + " (limit " + format("%.4f", limit)) +
-                        "): take more poses or hold each longer.");
+                        std::string(kMorePosesOrLonger));
     }
   }
   bool cross_held = false;

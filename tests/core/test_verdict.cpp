@@ -561,6 +561,44 @@ TEST(Verdict, AtTwelvePosesTheVerdictNamesTheBadPoseAndItsOpposite) {
   EXPECT_EQ(lines, 1) << ::testing::PrintToString(v.verdict.reasons);
 }
 
+TEST(Verdict, StandardErrorsOverTheLimitAskForMorePosesNotLongerHoldsWhenModelErrorRules) {
+  // 3 mg of per-pose model error against 0.28 mg of hold noise: at 12 poses the scales' SEs
+  // are over 0.2 %, and holding longer would not change that.
+  const auto advice = [](double model_error_g, double white_g) {
+    std::mt19937_64 rng(85);
+    PoseMaker maker;
+    maker.model_error_g = model_error_g;
+    maker.white_g = white_g;
+    std::vector<Observation> obs;
+    for (int k = 0; k < kTargetCount; ++k) {
+      obs.push_back(maker.pose(icosahedronTargets()[static_cast<std::size_t>(k)], rng));
+      obs.back().target = k;
+    }
+    FitOptions fo;
+    fo.pose_model_error_g = model_error_g;
+    auto fit = fitCalibration(obs, fo);
+    EXPECT_TRUE(fit.ok());
+    const PosesVerdict v = judgePoses(obs, *fit, 1000 * std::sqrt(fit->mse_after_g2), fo, {});
+    std::string lines;
+    for (const std::string& r : v.verdict.reasons)
+      if (r.rfind("Standard error of", 0) == 0) lines += r + "\n";
+    return lines;
+  };
+  const std::string model = advice(0.003, 0.004);
+  ASSERT_FALSE(model.empty());
+  EXPECT_EQ(model.find("hold each longer"), std::string::npos) << model;
+  EXPECT_NE(model.find("take more poses, e.g. another tour of the targets (holding each longer "
+                       "does not help: the part's 3.0 mg of per-pose error outweighs a hold's "
+                       "0.3 mg of noise)."),
+            std::string::npos)
+      << model;
+  // Noisy holds (40 mg white noise: 2.8 mg per 2 s mean) and little model error: a longer hold
+  // does help.
+  const std::string noisy = advice(0.0005, 0.040);
+  ASSERT_FALSE(noisy.empty());
+  EXPECT_NE(noisy.find("): take more poses or hold each longer."), std::string::npos) << noisy;
+}
+
 TEST(Verdict, AtTenPosesABadPoseIsNotPinnedOnAnother) {
   // Ten poses for nine parameters leave one residual degree of freedom: every pose's residual
   // is the same number up to its sign and scale, so the test sees that one pose is off but not
