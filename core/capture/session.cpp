@@ -559,7 +559,7 @@ void adviseMorePoses(std::vector<std::string>& fails, std::span<const Observatio
   const double hold = noise[noise.size() / 2];
   if (model_error_g < hold) return;
   const std::string advice =
-      "): take more poses, e.g. another tour of the targets (holding each " +
+      "): take more poses, e.g. between the targets (holding each " +
       format("longer does not help: the part's %.1f mg", model_error_g * 1e3) +
       format(" of per-pose error outweighs a hold's %.1f mg of noise).", hold * 1e3);
   for (std::string& line : fails) {

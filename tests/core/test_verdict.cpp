@@ -587,7 +587,7 @@ TEST(Verdict, StandardErrorsOverTheLimitAskForMorePosesNotLongerHoldsWhenModelEr
   const std::string model = advice(0.003, 0.004);
   ASSERT_FALSE(model.empty());
   EXPECT_EQ(model.find("hold each longer"), std::string::npos) << model;
-  EXPECT_NE(model.find("take more poses, e.g. another tour of the targets (holding each longer "
+  EXPECT_NE(model.find("take more poses, e.g. between the targets (holding each longer "
                        "does not help: the part's 3.0 mg of per-pose error outweighs a hold's "
                        "0.3 mg of noise)."),
             std::string::npos)
