@@ -339,7 +339,9 @@ TEST(SimSource, HeldByHandItIsAsImperfectAsARealPart) {
   for (int hold = 0; hold < 8; ++hold) {
     const Vec3 d = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
     ideal_ms += (holdMean(**exact, d, n, &samples) - sensor.idealReading(d)).squaredNorm() / 3.0;
-    if (hold == 0) EXPECT_LT(std::abs(lagOneCorrelation(samples)), 0.06);
+    if (hold == 0) {
+      EXPECT_LT(std::abs(lagOneCorrelation(samples)), 0.06);
+    }
   }
   (*exact)->stop();
   // White noise of a 6000-sample mean: 4 mg / √6000 = 0.05 mg.
