@@ -29,6 +29,13 @@ std::string targetName(int k) {
 // A number in words for people, as snprintf(fmt, a) gives it in the "C" locale whatever the
 // process's locale (std::to_chars; printf writes "2,5" under de_DE once setlocale was
 // called): fmt is text with one "%.Nf" (N one digit) and "%%" for a percent sign.
+JournalEntry baseEntry(const RecordingBase& base) {
+  JournalEntry e;
+  e.op = JournalOp::kBase;
+  e.base = base;
+  return e;
+}
+
 std::string format(const char* fmt, double a) {
   std::string out;
   for (const char* p = fmt; *p; ++p) {
@@ -88,10 +95,7 @@ Status Session::startJournal(const std::string& path) {
   journal_ = std::move(*journal);
   // A base and poses from before the journal started are written too: the file is complete.
   if (recording_) {
-    JournalEntry e;
-    e.op = JournalOp::kBase;
-    e.base = *recording_;
-    auto st = journal_->write(e);
+    auto st = journal_->write(baseEntry(*recording_));
     if (!st) return st;
   }
   for (const Observation& o : observations_) {
@@ -157,12 +161,16 @@ std::optional<int> Session::capturedIndexOf(int target) const {
 }
 
 Status Session::record(JournalOp op, const Observation* observation, int target) {
-  if (!journal_) return Ok{};
   JournalEntry e;
   e.op = op;
   if (observation) e.observation = *observation;
   e.target = target;
-  auto st = journal_->write(e);
+  return record(e);
+}
+
+Status Session::record(const JournalEntry& entry) {
+  if (!journal_) return Ok{};
+  auto st = journal_->write(entry);
   snapshot_.journal_error = st ? std::string() : st.error().message;
   return st;
 }
@@ -305,13 +313,7 @@ void Session::setMode(CaptureMode mode) {
 
 void Session::startFromRecording(RecordingBase base) {
   recording_ = std::move(base);
-  if (journal_) {
-    JournalEntry e;
-    e.op = JournalOp::kBase;
-    e.base = *recording_;
-    const Status st = journal_->write(e);
-    snapshot_.journal_error = st ? std::string() : st.error().message;
-  }
+  static_cast<void>(record(baseEntry(*recording_)));  // → journal_error
   recompute();
 }
 
@@ -541,33 +543,22 @@ void Session::judge() {
 
 namespace {
 
-/// The advice of judgeFit's standard-error lines; judgePoses, which knows the poses, makes it
-/// precise when holding longer cannot help.
-constexpr std::string_view kMorePosesOrLonger = "): take more poses or hold each longer.";
-
-/// When the per-pose model error outweighs a typical hold's own noise, a longer hold cannot
-/// bring a standard error down, only more poses can: say so instead of "or hold each longer".
-void adviseMorePoses(std::vector<std::string>& fails, std::span<const Observation> poses,
-                     double model_error_g) {
+/// What a standard error over its limit asks for. When the per-pose model error outweighs a
+/// typical hold's own noise, a longer hold cannot bring it down, only more poses can: say so
+/// instead of "or hold each longer".
+std::string morePosesAdvice(std::span<const Observation> poses, double model_error_g) {
   std::vector<double> noise;
   for (const Observation& o : poses)
     if (o.covariance.allFinite() && o.covariance.trace() > 0.0)
       noise.push_back(std::sqrt(o.covariance.trace() / 3.0));
-  if (noise.empty() || !(model_error_g > 0.0)) return;
+  if (noise.empty() || !(model_error_g > 0.0)) return std::string(kMorePosesOrLonger);
   std::nth_element(noise.begin(), noise.begin() + static_cast<std::ptrdiff_t>(noise.size() / 2),
                    noise.end());
   const double hold = noise[noise.size() / 2];
-  if (model_error_g < hold) return;
-  const std::string advice =
-      "): take more poses, e.g. between the targets (holding each " +
-      format("longer does not help: the part's %.1f mg", model_error_g * 1e3) +
-      format(" of per-pose error outweighs a hold's %.1f mg of noise).", hold * 1e3);
-  for (std::string& line : fails) {
-    if (line.size() >= kMorePosesOrLonger.size() &&
-        line.compare(line.size() - kMorePosesOrLonger.size(), kMorePosesOrLonger.size(),
-                     kMorePosesOrLonger) == 0)
-      line.replace(line.size() - kMorePosesOrLonger.size(), kMorePosesOrLonger.size(), advice);
-  }
+  if (model_error_g < hold) return std::string(kMorePosesOrLonger);
+  return "take more poses, e.g. between the targets (holding each " +
+         format("longer does not help: the part's %.1f mg", model_error_g * 1e3) +
+         format(" of per-pose error outweighs a hold's %.1f mg of noise)", hold * 1e3);
 }
 
 std::string poseName(std::span<const Observation> poses, std::size_t i, bool capital,
@@ -619,12 +610,12 @@ PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit
                         double residual_rms_mg, const FitOptions& fit_options,
                         const VerdictThresholds& th, std::size_t bouts) {
   PosesVerdict out;
-  out.judged = judgeFit(fit, residual_rms_mg, th);
+  out.judged = judgeFit(fit, residual_rms_mg, th,
+                        morePosesAdvice(poses.subspan(std::min(bouts, poses.size())),
+                                        fit_options.pose_model_error_g));
   out.outliers = checkOutliers(poses, fit, fit_options, th.outliers);
   out.temperature_span_c = temperatureSpan(poses);
   std::vector<std::string> fails = out.judged.fails, passes = out.judged.passes;
-  adviseMorePoses(fails, poses.subspan(std::min(bouts, poses.size())),
-                  fit_options.pose_model_error_g);
   const OutlierReport& test = out.outliers;
   std::vector<bool> named(poses.size(), false);
   for (std::size_t i : test.outliers) {
@@ -696,7 +687,8 @@ PosesVerdict judgePoses(std::span<const Observation> poses, const FitResult& fit
   return out;
 }
 
-FitJudgement judgeFit(const FitResult& f, double residual_rms_mg, const VerdictThresholds& th) {
+FitJudgement judgeFit(const FitResult& f, double residual_rms_mg, const VerdictThresholds& th,
+                      std::string_view more_poses) {
   FitJudgement j;
   const std::string d_eff = format("%.1f %%", f.design.d_efficiency * 100.0);
   if (f.design.d_efficiency < th.min_d_efficiency) {
@@ -734,7 +726,7 @@ FitJudgement judgeFit(const FitResult& f, double residual_rms_mg, const VerdictT
                         (is_offset ? format("%.2f mg", se * 1000.0) + " (limit " +
                                          format("%.1f mg", limit * 1000.0)
                                    : format("%.4f", se) + " (limit " + format("%.4f", limit)) +
-                        std::string(kMorePosesOrLonger));
+                        "): " + std::string(more_poses) + ".");
     }
   }
   bool cross_held = false;

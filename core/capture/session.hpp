@@ -11,6 +11,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/capture/sample.hpp"
@@ -26,6 +27,7 @@ namespace icocal {
 
 class Journal;
 enum class JournalOp;
+struct JournalEntry;
 
 /// How poses are taken.
 enum class CaptureMode {
@@ -57,10 +59,15 @@ struct FitJudgement {
   bool d_efficiency_failed = false;
 };
 
+/// What a standard error over its limit asks for, when nothing is known of the poses.
+inline constexpr std::string_view kMorePosesOrLonger = "take more poses or hold each longer";
+
 /// Judges D-efficiency, the residual RMS over the poses (mg), every standard error, and
 /// whether parameters were held ("cross-axis terms not calibrated: add tilted poses").
+/// `more_poses` ends each standard-error line (judgePoses makes it precise from the poses).
 FitJudgement judgeFit(const FitResult& fit, double residual_rms_mg,
-                      const VerdictThresholds& thresholds);
+                      const VerdictThresholds& thresholds,
+                      std::string_view more_poses = kMorePosesOrLonger);
 
 /// Everything a session is configured with (journaled with the device identity).
 struct SessionOptions {
@@ -275,6 +282,7 @@ class Session {
   void judge();
   void refreshLive();
   Status record(JournalOp op, const Observation* observation, int target);
+  Status record(const JournalEntry& entry);
   Result<std::size_t> capture(Observation observation);
   std::optional<int> capturedIndexOf(int target) const;
   void markRunCaptured();
