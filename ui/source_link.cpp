@@ -30,17 +30,17 @@ Status SourceLink::connect(const std::string& spec, AppState& state) {
   o.sim_pose_error_g = sim_pose_error_g_;
   o.sim_noise_correlation_s = sim_noise_correlation_s_;
   // A mistyped or absent device changes nothing: the one connected keeps streaming.
-  const auto openAndStart = [&]() -> Result<std::unique_ptr<ImuSource>> {
-    auto opened = openSource(spec, o);
-    if (!opened) return Error{"cannot open " + spec + ": " + opened.error().message};
-    std::unique_ptr<ImuSource> next = std::move(*opened);
-    if (auto st = next->start(); !st)
+  const auto openAndStart =
+      [&](std::unique_ptr<ImuSource> source) -> Result<std::unique_ptr<ImuSource>> {
+    if (auto st = source->open(); !st)
+      return Error{"cannot open " + spec + ": " + st.error().message};
+    if (auto st = source->start(); !st)
       return Error{"cannot start " + spec + ": " + st.error().message};
-    return next;
+    return source;
   };
-  if (auto made = makeSource(spec, o); !made)
-    return Error{"cannot open " + spec + ": " + made.error().message};
-  auto next = openAndStart();
+  auto made = makeSource(spec, o);
+  if (!made) return Error{"cannot open " + spec + ": " + made.error().message};
+  auto next = openAndStart(std::move(*made));
   const std::string previous = state.device.spec;
   const bool holds_port = source_ && previous != "sim" && previous.rfind("sim:", 0) != 0 &&
                           previous.rfind("replay:", 0) != 0;
@@ -48,7 +48,7 @@ Status SourceLink::connect(const std::string& spec, AppState& state) {
     // Perhaps the same device under another name, whose port the open one holds: close it,
     // try again, and reopen the old one if the new one still fails.
     disconnect(state);
-    next = openAndStart();
+    if (auto again = makeSource(spec, o)) next = openAndStart(std::move(*again));
     if (!next) {
       const Error failed = next.error();
       if (!previous.empty()) static_cast<void>(connect(previous, state));  // as it was
