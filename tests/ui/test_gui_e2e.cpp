@@ -189,6 +189,14 @@ class E2E : public ::testing::Test {
     app.pump(300ms);
     ASSERT_EQ(xdo("click 1"), 0);
   }
+  /// Clicks a text field, selects what it holds and types `text` over it.
+  void typeInto(AppUnderTest& app, const std::string& field, const std::string& text) {
+    click(app, field);
+    app.pump(300ms);
+    key(app, "ctrl+a");
+    ASSERT_EQ(xdo("type --delay 30 '" + text + "'"), 0);
+    app.pump(300ms);
+  }
   /// A drag with the left button from a to b, slowly enough that the app sees each step.
   void drag(AppUnderTest& app, int x0, int y0, int x1, int y1) {
     const std::string a = std::to_string(x0) + " " + std::to_string(y0);
@@ -395,11 +403,7 @@ TEST_F(E2E, LocalGravitySetInTheWindowIsShownInResultsAndRecordedInTheFile) {
     click(app, "gravity_mode_value");
     ASSERT_TRUE(app.waitForPrefix("rect gravity_value", 10s)) << app.log;
     app.pump(500ms);  // the window is placed once its size is known
-    click(app, "gravity_value");
-    app.pump(300ms);
-    key(app, "ctrl+a");
-    ASSERT_EQ(xdo("type --delay 30 '1.0'"), 0);
-    app.pump(300ms);
+    typeInto(app, "gravity_value", "1.0");
     click(app, "gravity_apply");
     ASSERT_TRUE(app.waitForPrefix("text gravity_error Not applied: Gravity 1 m/s", 10s)) << app.log;
     EXPECT_NE(lastText(app, "gravity_error").find("9.78 at the equator"), std::string::npos);
@@ -411,16 +415,8 @@ TEST_F(E2E, LocalGravitySetInTheWindowIsShownInResultsAndRecordedInTheFile) {
     click(app, "gravity_mode_latitude");
     ASSERT_TRUE(app.waitForPrefix("rect gravity_latitude", 10s)) << app.log;
     app.pump(500ms);  // the window is placed once its size is known
-    click(app, "gravity_latitude");
-    app.pump(300ms);
-    key(app, "ctrl+a");
-    ASSERT_EQ(xdo("type --delay 30 '47.3769'"), 0);
-    app.pump(300ms);
-    click(app, "gravity_altitude");
-    app.pump(300ms);
-    key(app, "ctrl+a");
-    ASSERT_EQ(xdo("type --delay 30 '408'"), 0);
-    app.pump(300ms);
+    typeInto(app, "gravity_latitude", "47.3769");
+    typeInto(app, "gravity_altitude", "408");
     click(app, "gravity_apply");
     ASSERT_TRUE(app.waitForPrefix("text results_gravity " + zurich, 10s)) << app.log;
     app.pump(300ms);
@@ -430,11 +426,7 @@ TEST_F(E2E, LocalGravitySetInTheWindowIsShownInResultsAndRecordedInTheFile) {
 
     // Save it with the typed path in the Export panel.
     app.pump(500ms);
-    click(app, "export_path");
-    app.pump(300ms);
-    key(app, "ctrl+a");
-    ASSERT_EQ(xdo("type --delay 20 '" + saved + "'"), 0);
-    app.pump(300ms);
+    typeInto(app, "export_path", saved);
     click(app, "export_save");
     ASSERT_TRUE(app.waitForPrefix("notice Saved " + saved, 15s)) << app.log;
     app.pump(1500ms);  // the settings are written within half a second of a change
