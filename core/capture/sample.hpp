@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <string>
 
 #include "core/model/model.hpp"
 
@@ -40,6 +41,28 @@ struct InputUnits {
   /// Uncalibrated acceleration V in g of a sample.
   Vec3 toG(const Sample& s) const {
     return (Vec3(s.axes[0], s.axes[1], s.axes[2]) - zero) / sensitivity;
+  }
+};
+
+/// How a gyroscope's readings map to °/s: w = (reading − zero) / per_deg_s, per axis. A reading
+/// in °/s has per_deg_s 1; one in rad/s has π/180 (1 rad/s = 57.3 °/s); counts have the part's
+/// sensitivity (LSB per °/s). `name` says what the readings are in, for every output.
+struct GyroUnits {
+  double per_deg_s = 1.0;
+  Vec3 zero = Vec3::Zero();
+  double range_dps = INFINITY;  ///< full scale (±°/s); INFINITY when unknown
+  std::string name = "°/s";     ///< "°/s", "rad/s" or "counts"
+
+  /// The rate in °/s of a reading.
+  Vec3 toDegS(const std::array<float, 3>& r) const {
+    return (Vec3(double(r[0]), double(r[1]), double(r[2])) - zero) / per_deg_s;
+  }
+  /// Readings in rad/s: per_deg_s = π/180.
+  static GyroUnits radPerS() {
+    GyroUnits u;
+    u.per_deg_s = 3.14159265358979323846 / 180.0;
+    u.name = "rad/s";
+    return u;
   }
 };
 

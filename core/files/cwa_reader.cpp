@@ -130,7 +130,10 @@ Result<std::unique_ptr<CwaReader>> CwaReader::open(const std::string& path,
                      number(info.rate_hz) + " Hz ±" + number(info.range_g) + " g";
   if (info.has_gyroscope) {
     const int g = (h[35] != 0x00 && h[35] != 0xFF) ? (h[35] & 0x0F) : -1;
-    if (g >= 0 && g <= 13) info.description += ", gyroscope ±" + std::to_string(8000 >> g) + " °/s";
+    if (g >= 0 && g <= 13) {
+      info.description += ", gyroscope ±" + std::to_string(8000 >> g) + " °/s";
+      info.gyro_units.range_dps = double(8000 >> g);
+    }
   }
   return r;
 }

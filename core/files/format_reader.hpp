@@ -51,7 +51,10 @@ struct RecordingInfo {
   /// when the file says; the readers have already applied it to Sample::t.
   std::optional<int> utc_offset_s;
   bool has_temperature = false;
-  bool has_gyroscope = false;  ///< the file carries a gyroscope (AX6); see FormatReader::gyro
+  bool has_gyroscope = false;  ///< the file carries a gyroscope (AX6, gx,gy,gz columns)
+  /// How FormatReader::gyro's readings map to °/s (AX6: already °/s, range from its code; CSV:
+  /// °/s unless a column name or a `# gyro_*` header says rad/s or counts).
+  GyroUnits gyro_units;
   /// Free-form metadata the file carries (the .cwa annotation, gt3x info.txt, ...), as
   /// `key=value` pairs in file order.
   std::vector<std::pair<std::string, std::string>> metadata;
@@ -101,8 +104,9 @@ class FormatReader {
   /// Samples are in the units of info().units, with t as info() says.
   virtual bool readBlock(std::vector<Sample>& out) = 0;
 
-  /// The gyroscope (°/s) of the samples of the last readBlock, one per sample, when the file
-  /// has one and the reader was asked to keep it; empty otherwise.
+  /// The gyroscope of the samples of the last readBlock, one per sample (in info().gyro_units;
+  /// a NaN axis: unknown for that row), when the file has one and the reader was asked to keep
+  /// it (ReaderOptions::keep_gyroscope); empty otherwise.
   virtual std::span<const std::array<float, 3>> gyro() const { return {}; }
 
   const RecordingInfo& info() const { return info_; }
@@ -130,7 +134,9 @@ std::optional<TimeUnit> parseTimeUnit(std::string_view text);
 
 /// Options shared by the readers; each ignores what does not apply to its format.
 struct ReaderOptions {
-  bool keep_gyroscope = false;  ///< AX6: fill FormatReader::gyro
+  /// Fill FormatReader::gyro (AX6, CSV gx,gy,gz). Off, a reader decodes no gyro values at all,
+  /// so reading an accelerometer costs what it did.
+  bool keep_gyroscope = false;
   /// CSV/text without a time column: t = row / rate_hz. NaN: the file's `# rate_hz:` header
   /// comment if it has one, else t = row index (a command then asks for --rate).
   double rate_hz = NAN;

@@ -23,9 +23,14 @@ enum ColumnRole : signed char {
   kAxisZ = 4,
   kTemperature = 5,
   kFlags = 6,
+  kGyroX = 7,
+  kGyroY = 8,
+  kGyroZ = 9,
 };
+constexpr int kRoleCount = 10;
 
-constexpr const char* kRoleNames[] = {"?", "t", "x", "y", "z", "temperature", "flags"};
+constexpr const char* kRoleNames[] = {"?", "t", "x", "y", "z", "temperature", "flags",
+                                      "gx", "gy", "gz"};
 
 bool isBlank(char c) {
   return c == ' ' || c == '\t';
@@ -150,6 +155,18 @@ ColumnRole roleOfColumn(const std::string& name) {
       {"temp_c", kTemperature},
       {"temperature_c", kTemperature},
       {"flags", kFlags},
+      {"gx", kGyroX},
+      {"gy", kGyroY},
+      {"gz", kGyroZ},
+      {"gyro_x", kGyroX},
+      {"gyro_y", kGyroY},
+      {"gyro_z", kGyroZ},
+      {"gyr_x", kGyroX},
+      {"gyr_y", kGyroY},
+      {"gyr_z", kGyroZ},
+      {"wx", kGyroX},
+      {"wy", kGyroY},
+      {"wz", kGyroZ},
   };
   for (const auto& [n, role] : kNames)
     if (name == n) return role;
@@ -231,6 +248,27 @@ std::vector<double> leadingTimes(const char* p, const char* end, const Recording
     p = nl + 1;
   }
   return times;
+}
+
+// A gyro column's unit from its name as written: `gx [rad/s]`, `gyro_x(dps)`, `wx (deg/s)`.
+// No unit in the name leaves `units` as the header comments (or the default, °/s) set it.
+void gyroUnitFromName(const std::string& raw, GyroUnits& units) {
+  std::string s;
+  for (char c : raw) s += (c >= 'A' && c <= 'Z') ? char(c - 'A' + 'a') : c;
+  const auto open = s.find_first_of("[(");
+  if (open == std::string::npos) return;
+  const std::string unit = s.substr(open);
+  if (unit.find("rad") != std::string::npos) {
+    const Vec3 zero = units.zero;
+    const double range = units.range_dps;
+    units = GyroUnits::radPerS();
+    units.zero = zero;
+    units.range_dps = range;
+  } else if (unit.find("deg") != std::string::npos || unit.find("dps") != std::string::npos ||
+             unit.find("\xc2\xb0") != std::string::npos) {
+    units.per_deg_s = 1.0;
+    units.name = "°/s";
+  }
 }
 
 }  // namespace
@@ -336,8 +374,8 @@ void CsvReader::addMalformed(std::string reason) {
 
 bool CsvReader::parseRow(const char* first, const char* last, Sample& s, std::string& reason) {
   FieldCursor cursor(first, last, layout_.delimiter);
-  double values[7] = {0.0, double(data_rows_ - 1) * row_dt_, 0.0, 0.0, 0.0, NAN,
-                      0.0};  // by ColumnRole
+  double values[kRoleCount] = {0.0, double(data_rows_ - 1) * row_dt_, 0.0, 0.0, 0.0, NAN,
+                               0.0, NAN, NAN, NAN};  // by ColumnRole
   std::uint32_t flags = 0;
   const std::size_t needed = column_roles_.size();
   const char *f, *l;
@@ -352,8 +390,9 @@ bool CsvReader::parseRow(const char* first, const char* last, Sample& s, std::st
     const auto fieldName = [&] {
       return layout_.has_header ? layout_.column_names[i] : std::string(kRoleNames[role]);
     };
+    const bool may_be_unknown = role == kTemperature || role >= kGyroX;
     if (f == l) {
-      if (role == kTemperature) continue;  // an empty temperature is unknown
+      if (may_be_unknown) continue;  // an empty temperature or gyro field is unknown
       reason = "field '" + fieldName() + "' is empty";
       return false;
     }
@@ -371,7 +410,7 @@ bool CsvReader::parseRow(const char* first, const char* last, Sample& s, std::st
       if (looksLikeDecimalComma(f, l)) reason += " (a decimal comma: use a decimal point)";
       return false;
     }
-    if (!std::isfinite(v) && !(role == kTemperature && std::isnan(v))) {
+    if (!std::isfinite(v) && !(may_be_unknown && std::isnan(v))) {
       reason = "field '" + fieldName() + "' is " + quoteField(f, l) + ", not a finite number";
       return false;
     }
@@ -390,10 +429,13 @@ bool CsvReader::parseRow(const char* first, const char* last, Sample& s, std::st
   s.axes = {values[kAxisX], values[kAxisY], values[kAxisZ]};
   s.temperature = static_cast<float>(values[kTemperature]);
   s.flags = flags;
+  if (keep_gyro_)
+    gyro_.push_back({float(values[kGyroX]), float(values[kGyroY]), float(values[kGyroZ])});
   return true;
 }
 
 bool CsvReader::readBlock(std::vector<Sample>& out) {
+  gyro_.clear();
   out.resize(kBlockSamples);
   block_lines_.resize(kBlockSamples);
   std::size_t n = 0;
@@ -470,6 +512,48 @@ void CsvReader::readHeaderComment(const char* first, const char* last) {
       while (!value.empty() && isBlank(value.front())) value.remove_prefix(1);
     }
     if (k == 3) info_.units.zero = zero;
+  } else if (key == "gyro_units" || key == "gyro_per_deg_s" || key == "gyro_zero" ||
+             key == "gyro_range_dps") {
+    readGyroComment(key, value);
+  }
+}
+
+void CsvReader::readGyroComment(std::string_view key, std::string_view value) {
+  // `# gyro_units: rad/s`, `# gyro_per_deg_s: 16.4`, `# gyro_zero: 0,0,0`, `# gyro_range_dps:`
+  // (device/recorder.cpp writes them for a source with a gyroscope).
+  GyroUnits& g = info_.gyro_units;
+  double number = 0.0;
+  const auto number_of = [&](std::string_view v) {
+    const char* f = v.data();
+    return parseDouble(f, trimBlanksBack(f, v.data() + v.size()), number) && std::isfinite(number);
+  };
+  if (key == "gyro_units") {
+    const std::string name = lowerTrimmed(value);
+    if (name.find("rad") != std::string::npos) {
+      const Vec3 zero = g.zero;
+      const double range = g.range_dps;
+      g = GyroUnits::radPerS();
+      g.zero = zero;
+      g.range_dps = range;
+    } else if (name == "counts" || name == "lsb") {
+      g.name = "counts";
+    }
+  } else if (key == "gyro_per_deg_s") {
+    if (number_of(value) && number > 0.0) g.per_deg_s = number;
+  } else if (key == "gyro_range_dps") {
+    if (number_of(value) && number > 0.0) g.range_dps = number;
+  } else if (key == "gyro_zero") {
+    Vec3 zero;
+    std::size_t k = 0;
+    while (k < 3) {
+      const auto comma = value.find(',');
+      if (!number_of(value.substr(0, comma))) break;
+      zero[Eigen::Index(k++)] = number;
+      if (comma == std::string_view::npos) break;
+      value.remove_prefix(comma + 1);
+      while (!value.empty() && isBlank(value.front())) value.remove_prefix(1);
+    }
+    if (k == 3) g.zero = zero;
   }
 }
 
@@ -678,6 +762,10 @@ Result<std::unique_ptr<CsvReader>> CsvReader::open(const std::string& path,
       if (role >= kAxisX && role <= kAxisZ) lay.axis_columns[role - kAxisX] = int(i);
       if (role == kTemperature) lay.temperature_column = int(i);
       if (role == kFlags) lay.flags_column = int(i);
+      if (role >= kGyroX) {
+        lay.gyro_columns[role - kGyroX] = int(i);
+        gyroUnitFromName(fields[i], r.info_.gyro_units);
+      }
     }
     if (lay.axis_columns[0] < 0 || lay.axis_columns[1] < 0 || lay.axis_columns[2] < 0) {
       std::string names;
@@ -709,6 +797,17 @@ Result<std::unique_ptr<CsvReader>> CsvReader::open(const std::string& path,
       }
     }
   }
+  // Gyro columns: all three or none; parsed only when asked for (keep_gyroscope).
+  const int gyro_named = (lay.gyro_columns[0] >= 0) + (lay.gyro_columns[1] >= 0) +
+                         (lay.gyro_columns[2] >= 0);
+  if (gyro_named != 0 && gyro_named != 3)
+    return Error{where + " names " + std::to_string(gyro_named) +
+                 " of the three gyroscope columns gx, gy, gz; give all three or none"};
+  r.info_.has_gyroscope = gyro_named == 3;
+  r.keep_gyro_ = r.info_.has_gyroscope && options.keep_gyroscope;
+  if (!r.keep_gyro_)
+    for (auto& role : roles)
+      if (role >= kGyroX) role = kIgnored;
   // Roles up to the last column used; later columns are never parsed.
   std::size_t used = 0;
   for (std::size_t i = 0; i < roles.size(); ++i)
@@ -765,6 +864,7 @@ bool RecordingReader::nextBlock(std::vector<Sample>& out) {
       return false;
     }
   }
+  block_gyro_from_ = pos_;
   if (pos_ == 0) {
     out.swap(block_);
   } else {
@@ -775,6 +875,12 @@ bool RecordingReader::nextBlock(std::vector<Sample>& out) {
   pos_ = 0;
   if (csv_ && !csv_->blockLines().empty()) last_line_ = csv_->blockLines().back();
   return true;
+}
+
+std::span<const std::array<float, 3>> RecordingReader::blockGyro() const {
+  const auto all = reader_->gyro();
+  if (all.empty() || block_gyro_from_ > all.size()) return {};
+  return all.subspan(block_gyro_from_);
 }
 
 std::size_t RecordingReader::line() const {

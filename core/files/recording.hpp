@@ -47,6 +47,7 @@ struct RecordingLayout {
   int axis_columns[3] = {-1, -1, -1};     ///< 0-based columns of x, y, z
   int temperature_column = -1;            ///< -1 when absent
   int flags_column = -1;                  ///< SampleFlags as an unsigned integer; -1 when absent
+  int gyro_columns[3] = {-1, -1, -1};     ///< 0-based columns of gx, gy, gz; -1 when absent
   std::size_t columns = 0;                ///< fields in the header (or the first data row)
   std::vector<std::string> column_names;  ///< empty without a header
   std::string raw_time_name;              ///< the time column's name as written (units kept)
@@ -84,6 +85,7 @@ class CsvReader final : public FormatReader {
   CsvReader& operator=(const CsvReader&) = delete;
 
   bool readBlock(std::vector<Sample>& out) override;
+  std::span<const std::array<float, 3>> gyro() const override { return gyro_; }
 
   /// The 1-based line number of each sample of the last readBlock.
   const std::vector<std::size_t>& blockLines() const { return block_lines_; }
@@ -104,6 +106,7 @@ class CsvReader final : public FormatReader {
   bool parseRow(const char* first, const char* last, Sample& s, std::string& reason);
   void addMalformed(std::string reason);
   void readHeaderComment(const char* first, const char* last);
+  void readGyroComment(std::string_view key, std::string_view value);
   Status decideTime(const ReaderOptions& options, const std::string& where);
 
   std::string path_;
@@ -126,6 +129,8 @@ class CsvReader final : public FormatReader {
   bool line_overlong_ = false;
   double row_dt_ = 1.0;  ///< t step per row without a time column
   double previous_t_ = NAN;
+  bool keep_gyro_ = false;                  ///< gx, gy, gz parsed into gyro_
+  std::vector<std::array<float, 3>> gyro_;  ///< of the last readBlock's samples
 };
 
 /// Reads a recording of any format sample by sample: the facade over a FormatReader that every
@@ -165,6 +170,16 @@ class RecordingReader {
   /// current block, or the next one); false at the end. For CSV, csv()->blockLines() ends with
   /// their line numbers. next() and nextBlock() may be mixed.
   bool nextBlock(std::vector<Sample>& out);
+
+  /// The gyroscope reading of the sample next() returned last (in info().gyro_units), or
+  /// nullptr when the file has none or it was opened without ReaderOptions::keep_gyroscope.
+  const std::array<float, 3>* gyro() const {
+    const auto g = reader_->gyro();
+    return pos_ > 0 && pos_ <= g.size() ? &g[pos_ - 1] : nullptr;
+  }
+  /// The gyroscope readings of the samples nextBlock() handed over last, one per sample, or
+  /// empty (as gyro()).
+  std::span<const std::array<float, 3>> blockGyro() const;
 
   /// What the file says about itself (format, device, rate, units, ...).
   const RecordingInfo& info() const { return reader_->info(); }
@@ -210,6 +225,7 @@ class RecordingReader {
   std::size_t pos_ = 0;
   std::size_t samples_ = 0;
   std::size_t last_line_ = 0;  ///< line() of the last sample before a refill
+  std::size_t block_gyro_from_ = 0;  ///< first sample of the reader's block nextBlock handed over
 };
 
 }  // namespace icocal
