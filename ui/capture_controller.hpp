@@ -16,7 +16,7 @@
 
 #include "core/capture/session.hpp"
 #include "core/model/result.hpp"
-#include "ui/app.hpp"
+#include "ui/app_options.hpp"
 #include "ui/app_state.hpp"
 #include "ui/demo_mode.hpp"
 #include "ui/export_actions.hpp"
