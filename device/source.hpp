@@ -102,9 +102,9 @@ struct SourceOptions {
 
 /// The `sim` source held by hand: a turn of gravity's direction in the body by more than this
 /// (degrees) from where the current hold's model error was drawn starts a new hold, with a new
-/// error. More than a hand's tremor (~0.1°, ui/held_sensor.hpp) and two 1° key steps, far less
-/// than the angle between neighbouring targets (63.4°). Turns about the vertical change nothing
-/// an accelerometer feels and do not count.
+/// error. More than a hand's tremor (~0.1°, ui/scene/held_sensor.hpp) and two 1° key steps, far
+/// less than the angle between neighbouring targets (63.4°). Turns about the vertical change
+/// nothing an accelerometer feels and do not count.
 inline constexpr double kSimNewHoldDeg = 3.0;
 
 /// Controls of the simulated sensor, for the GUI to drag the virtual device.

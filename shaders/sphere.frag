@@ -1,6 +1,6 @@
 #version 330 core
 // Heat map on the sphere: the interpolated scale position through the colour stops of
-// ui/colour_scale.cpp (piecewise linear, the same formula as ColourScale::at), or a plain
+// ui/scene/colour_scale.cpp (piecewise linear, the same formula as ColourScale::at), or a plain
 // colour before any pose (u_mode 0).
 in float v_value;
 

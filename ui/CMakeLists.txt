@@ -40,10 +40,10 @@ add_custom_command(
 
 add_library(icocal_ui STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
-  camera.cpp
-  colour_scale.cpp
-  geometry.cpp
-  heat_map.cpp
+  scene/camera.cpp
+  scene/colour_scale.cpp
+  scene/geometry.cpp
+  scene/heat_map.cpp
   shader.cpp
   gl_renderer.cpp
   settings.cpp
@@ -52,12 +52,12 @@ add_library(icocal_ui STATIC
   layout.cpp
   theme.cpp
   input.cpp
-  sphere_model.cpp
+  scene/sphere_model.cpp
   source_link.cpp
   session_keeper.cpp
   export_actions.cpp
   demo_mode.cpp
-  held_sensor.cpp
+  scene/held_sensor.cpp
   file_dialog.cpp
   recording_start.cpp
   portal_dialog.cpp

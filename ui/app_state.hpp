@@ -10,12 +10,12 @@
 #include "core/capture/session.hpp"
 #include "core/files/calibration_file.hpp"
 #include "core/files/report.hpp"
-#include "ui/heat_map.hpp"
-#include "ui/held_sensor.hpp"
 #include "ui/layout.hpp"
+#include "ui/scene/heat_map.hpp"
+#include "ui/scene/held_sensor.hpp"
+#include "ui/scene/sphere_model.hpp"
 #include "ui/settings.hpp"
 #include "ui/shortcuts.hpp"
-#include "ui/sphere_model.hpp"
 
 namespace icocal::ui {
 

@@ -21,8 +21,8 @@
 #include "ui/demo_mode.hpp"
 #include "ui/export_actions.hpp"
 #include "ui/file_dialog.hpp"
-#include "ui/held_sensor.hpp"
 #include "ui/recording_start.hpp"
+#include "ui/scene/held_sensor.hpp"
 #include "ui/session_keeper.hpp"
 #include "ui/source_link.hpp"
 

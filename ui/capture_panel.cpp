@@ -10,8 +10,8 @@
 #include <imgui.h>
 
 #include "ui/app_state.hpp"
-#include "ui/geometry.hpp"
 #include "ui/panels.hpp"
+#include "ui/scene/geometry.hpp"
 #include "ui/theme.hpp"
 #include "ui/widgets.hpp"
 

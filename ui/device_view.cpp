@@ -7,10 +7,10 @@
 #include <imgui.h>
 
 #include "ui/app_state.hpp"
-#include "ui/geometry.hpp"
-#include "ui/held_sensor.hpp"
 #include "ui/panels.hpp"
-#include "ui/renderer.hpp"
+#include "ui/scene/geometry.hpp"
+#include "ui/scene/held_sensor.hpp"
+#include "ui/scene/renderer.hpp"
 #include "ui/theme.hpp"
 #include "ui/widgets.hpp"
 

@@ -5,8 +5,8 @@
 #include <memory>
 #include <optional>
 
-#include "ui/geometry.hpp"
-#include "ui/renderer.hpp"
+#include "ui/scene/geometry.hpp"
+#include "ui/scene/renderer.hpp"
 #include "ui/shader.hpp"
 
 namespace icocal::ui {

@@ -6,7 +6,7 @@
 
 #include "core/model/gravity.hpp"
 #include "core/model/result.hpp"
-#include "ui/camera.hpp"
+#include "ui/scene/camera.hpp"
 
 namespace icocal::ui {
 

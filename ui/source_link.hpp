@@ -39,7 +39,7 @@ class SourceLink {
   /// Opens and starts `spec`, then closes the one open before. A spec that cannot be opened
   /// leaves the connected device as it was (it is closed and reopened only when the new one
   /// could not open beside it, e.g. the same port by another name). A simulator opens held
-  /// still, flat on the desk, for the user to turn (ui/held_sensor.hpp).
+  /// still, flat on the desk, for the user to turn (ui/scene/held_sensor.hpp).
   Status connect(const std::string& spec, AppState& state);
   /// Closes the source (and the recording); the Device panel shows "not connected".
   void disconnect(AppState& state);

@@ -9,10 +9,10 @@
 #include <imgui.h>
 
 #include "ui/app_state.hpp"
-#include "ui/geometry.hpp"
 #include "ui/overlay.hpp"
 #include "ui/panels.hpp"
-#include "ui/renderer.hpp"
+#include "ui/scene/geometry.hpp"
+#include "ui/scene/renderer.hpp"
 #include "ui/sphere_view_style.hpp"
 
 namespace icocal::ui {

@@ -7,8 +7,8 @@
 
 #include <imgui.h>
 
-#include "ui/colour_scale.hpp"
 #include "ui/layout.hpp"
+#include "ui/scene/colour_scale.hpp"
 
 namespace icocal::ui {
 

@@ -25,7 +25,7 @@
 #include "core/model/design.hpp"
 #include "ui/capture_controller.hpp"
 #include "ui/panels.hpp"
-#include "ui/renderer.hpp"
+#include "ui/scene/renderer.hpp"
 #include "ui/theme.hpp"
 #include "umockdev_testbed.hpp"
 

@@ -6,11 +6,11 @@
 #include <gtest/gtest.h>
 
 #include "core/model/design.hpp"
-#include "ui/camera.hpp"
-#include "ui/colour_scale.hpp"
 #include "ui/embedded.hpp"
-#include "ui/geometry.hpp"
 #include "ui/layout.hpp"
+#include "ui/scene/camera.hpp"
+#include "ui/scene/colour_scale.hpp"
+#include "ui/scene/geometry.hpp"
 
 namespace icocal::ui {
 namespace {

@@ -19,10 +19,10 @@
 #include "core/capture/journal.hpp"
 #include "core/model/design.hpp"
 #include "tests/ui/x_server.hpp"
-#include "ui/camera.hpp"
-#include "ui/colour_scale.hpp"
-#include "ui/heat_map.hpp"
 #include "ui/layout_check.hpp"
+#include "ui/scene/camera.hpp"
+#include "ui/scene/colour_scale.hpp"
+#include "ui/scene/heat_map.hpp"
 #include "ui/sphere_view_style.hpp"
 
 namespace icocal::ui {

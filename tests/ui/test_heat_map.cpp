@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/model/design.hpp"
-#include "ui/heat_map.hpp"
+#include "ui/scene/heat_map.hpp"
 
 namespace icocal::ui {
 namespace {

@@ -7,8 +7,8 @@
 
 #include "core/capture/simulator.hpp"
 #include "core/capture/stillness.hpp"
-#include "ui/geometry.hpp"
-#include "ui/held_sensor.hpp"
+#include "ui/scene/geometry.hpp"
+#include "ui/scene/held_sensor.hpp"
 
 namespace icocal::ui {
 namespace {

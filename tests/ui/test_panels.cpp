@@ -19,7 +19,7 @@
 #include "ui/layout_check.hpp"
 #include "ui/overlay.hpp"
 #include "ui/panels.hpp"
-#include "ui/renderer.hpp"
+#include "ui/scene/renderer.hpp"
 #include "ui/theme.hpp"
 
 namespace icocal::ui {

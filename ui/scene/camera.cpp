@@ -1,4 +1,4 @@
-#include "ui/camera.hpp"
+#include "ui/scene/camera.hpp"
 
 #include <algorithm>
 #include <cmath>

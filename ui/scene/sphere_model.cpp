@@ -1,4 +1,4 @@
-#include "ui/sphere_model.hpp"
+#include "ui/scene/sphere_model.hpp"
 
 namespace icocal::ui {
 

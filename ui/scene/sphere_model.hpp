@@ -9,7 +9,7 @@
 
 #include "core/capture/session.hpp"
 #include "core/model/design.hpp"
-#include "ui/colour_scale.hpp"
+#include "ui/scene/colour_scale.hpp"
 
 namespace icocal::ui {
 

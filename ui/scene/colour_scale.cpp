@@ -1,4 +1,4 @@
-#include "ui/colour_scale.hpp"
+#include "ui/scene/colour_scale.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "ui/geometry.hpp"
+#include "ui/scene/geometry.hpp"
 
 #include <algorithm>
 #include <charconv>

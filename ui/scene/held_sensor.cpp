@@ -1,10 +1,10 @@
-#include "ui/held_sensor.hpp"
+#include "ui/scene/held_sensor.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <random>
 
-#include "ui/geometry.hpp"
+#include "ui/scene/geometry.hpp"
 
 namespace icocal::ui {
 

@@ -10,9 +10,9 @@
 
 #include "core/model/model.hpp"
 #include "core/model/result.hpp"
-#include "ui/camera.hpp"
-#include "ui/colour_scale.hpp"
-#include "ui/heat_map.hpp"
+#include "ui/scene/camera.hpp"
+#include "ui/scene/colour_scale.hpp"
+#include "ui/scene/heat_map.hpp"
 
 namespace icocal::ui {
 

@@ -1,9 +1,9 @@
-#include "ui/heat_map.hpp"
+#include "ui/scene/heat_map.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "ui/geometry.hpp"
+#include "ui/scene/geometry.hpp"
 
 namespace icocal::ui {
 
