@@ -46,10 +46,10 @@ add_library(icocal_ui STATIC
   scene/heat_map.cpp
   shader.cpp
   gl_renderer.cpp
-  settings.cpp
+  desktop/settings.cpp
   shortcuts.cpp
   frame_stats.cpp
-  layout.cpp
+  desktop/layout.cpp
   theme.cpp
   input.cpp
   scene/sphere_model.cpp
@@ -58,11 +58,11 @@ add_library(icocal_ui STATIC
   export_actions.cpp
   demo_mode.cpp
   scene/held_sensor.cpp
-  file_dialog.cpp
+  desktop/file_dialog.cpp
   recording_start.cpp
-  portal_dialog.cpp
+  desktop/portal_dialog.cpp
   plain_errors.cpp
-  layout_check.cpp
+  desktop/layout_check.cpp
   capture_controller.cpp
   widgets.cpp
   menu_bar.cpp

@@ -25,12 +25,12 @@
 
 #include "ui/app_state.hpp"
 #include "ui/capture_controller.hpp"
+#include "ui/desktop/layout_check.hpp"
 #include "ui/embedded.hpp"
 #include "ui/frame_stats.hpp"
 #include "ui/gl.hpp"
 #include "ui/gl_renderer.hpp"
 #include "ui/input.hpp"
-#include "ui/layout_check.hpp"
 #include "ui/panels.hpp"
 #include "ui/theme.hpp"
 #include "ui/widgets.hpp"

@@ -10,11 +10,11 @@
 #include "core/capture/session.hpp"
 #include "core/files/calibration_file.hpp"
 #include "core/files/report.hpp"
-#include "ui/layout.hpp"
+#include "ui/desktop/layout.hpp"
+#include "ui/desktop/settings.hpp"
 #include "ui/scene/heat_map.hpp"
 #include "ui/scene/held_sensor.hpp"
 #include "ui/scene/sphere_model.hpp"
-#include "ui/settings.hpp"
 #include "ui/shortcuts.hpp"
 
 namespace icocal::ui {

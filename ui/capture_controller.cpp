@@ -6,7 +6,7 @@
 
 #include "core/files/calibration_file.hpp"
 #include "core/files/export.hpp"
-#include "ui/settings.hpp"
+#include "ui/desktop/settings.hpp"
 
 #ifdef ICOCAL_UI_WITH_DEVICES
 #include "device/axivity.hpp"

@@ -1,6 +1,6 @@
 #include "ui/widgets.hpp"
 
-#include "ui/layout_check.hpp"
+#include "ui/desktop/layout_check.hpp"
 #include "ui/theme.hpp"
 
 namespace icocal::ui {

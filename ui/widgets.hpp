@@ -7,7 +7,7 @@
 
 #include <imgui.h>
 
-#include "ui/layout.hpp"
+#include "ui/desktop/layout.hpp"
 #include "ui/scene/colour_scale.hpp"
 
 namespace icocal::ui {

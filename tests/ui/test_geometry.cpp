@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "core/model/design.hpp"
+#include "ui/desktop/layout.hpp"
 #include "ui/embedded.hpp"
-#include "ui/layout.hpp"
 #include "ui/scene/camera.hpp"
 #include "ui/scene/colour_scale.hpp"
 #include "ui/scene/geometry.hpp"

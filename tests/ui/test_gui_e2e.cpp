@@ -31,10 +31,10 @@
 #include "core/files/calibration_file.hpp"
 #include "core/model/design.hpp"
 #include "tests/ui/x_server.hpp"
+#include "ui/desktop/settings.hpp"
 #include "ui/scene/geometry.hpp"
 #include "ui/scene/held_sensor.hpp"
 #include "ui/scene/renderer.hpp"
-#include "ui/settings.hpp"
 
 namespace icocal::ui {
 namespace {

@@ -19,7 +19,7 @@
 #include "core/capture/journal.hpp"
 #include "core/model/design.hpp"
 #include "tests/ui/x_server.hpp"
-#include "ui/layout_check.hpp"
+#include "ui/desktop/layout_check.hpp"
 #include "ui/scene/camera.hpp"
 #include "ui/scene/colour_scale.hpp"
 #include "ui/scene/heat_map.hpp"
@@ -234,8 +234,9 @@ bool anyContains(const std::vector<std::string>& lines, const std::string& text)
 }
 
 // Issue 14 item 7: at 1024×700 texts overlapped and were cut, at 1920×1080 nothing scaled
-// up. At each size the finished demo session is checked glyph by glyph (ui/layout_check.hpp):
-// no panel hides content, no text leaves its panel or is cut, no two texts overlap.
+// up. At each size the finished demo session is checked glyph by glyph
+// (ui/desktop/layout_check.hpp): no panel hides content, no text leaves its panel or is cut, no two
+// texts overlap.
 TEST_F(GuiTest, NoTextIsCutOrOverlapsAtThreeWindowSizes) {
   for (const char* size : {"1024x700", "1280x800", "1920x1080"}) {
     const std::string png = (dir_ / (std::string(size) + ".png")).string();

@@ -22,8 +22,8 @@
 #include <gtest/gtest.h>
 
 #include "tests/ui/x_server.hpp"
-#include "ui/file_dialog.hpp"
-#include "ui/portal_dialog.hpp"
+#include "ui/desktop/file_dialog.hpp"
+#include "ui/desktop/portal_dialog.hpp"
 
 namespace icocal::ui {
 namespace {

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "ui/capture_controller.hpp"
-#include "ui/file_dialog.hpp"
+#include "ui/desktop/file_dialog.hpp"
 #include "ui/plain_errors.hpp"
 #include "ui/session_keeper.hpp"
 

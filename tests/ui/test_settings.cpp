@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "ui/capture_controller.hpp"
-#include "ui/settings.hpp"
+#include "ui/desktop/settings.hpp"
 
 namespace icocal::ui {
 namespace {

@@ -3,8 +3,8 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include "ui/desktop/layout.hpp"
 #include "ui/frame_stats.hpp"
-#include "ui/layout.hpp"
 #include "ui/shortcuts.hpp"
 
 namespace icocal::ui {

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "ui/settings.hpp"
+#include "ui/desktop/settings.hpp"
 
 namespace icocal::ui {
 

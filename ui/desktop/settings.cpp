@@ -1,4 +1,4 @@
-#include "ui/settings.hpp"
+#include "ui/desktop/settings.hpp"
 
 #include <cstdlib>
 #include <filesystem>

@@ -1,4 +1,4 @@
-#include "ui/layout.hpp"
+#include "ui/desktop/layout.hpp"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "ui/portal_dialog.hpp"
+#include "ui/desktop/portal_dialog.hpp"
 
 #include <gio/gio.h>
 

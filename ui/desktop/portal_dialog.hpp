@@ -1,13 +1,13 @@
 // The XDG desktop portal's file chooser (org.freedesktop.portal.FileChooser over the D-Bus
 // session bus): the desktop's own dialog on GNOME, KDE and others, and the only one inside a
-// Flatpak sandbox. ui/file_dialog.hpp prefers it to zenity and kdialog when a portal is on the
-// bus.
+// Flatpak sandbox. ui/desktop/file_dialog.hpp prefers it to zenity and kdialog when a portal is on
+// the bus.
 #pragma once
 
 #include <string>
 
 #include "core/model/result.hpp"
-#include "ui/file_dialog.hpp"
+#include "ui/desktop/file_dialog.hpp"
 
 namespace icocal::ui {
 

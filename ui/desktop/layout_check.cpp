@@ -1,4 +1,4 @@
-#include "ui/layout_check.hpp"
+#include "ui/desktop/layout_check.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "ui/layout.hpp"
+#include "ui/desktop/layout.hpp"
 
 namespace icocal::ui {
 

@@ -1,6 +1,6 @@
-#include "ui/file_dialog.hpp"
+#include "ui/desktop/file_dialog.hpp"
 
-#include "ui/portal_dialog.hpp"
+#include "ui/desktop/portal_dialog.hpp"
 
 #include <array>
 #include <chrono>

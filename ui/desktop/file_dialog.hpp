@@ -1,6 +1,6 @@
 // The desktop's own file dialog, run beside the UI thread: the XDG desktop portal's file
-// chooser when a portal is on the session bus (ui/portal_dialog.hpp), else `zenity` (GNOME and
-// most desktops) or `kdialog` (KDE) when one is installed, else nothing, and the app falls back
+// chooser when a portal is on the session bus (ui/desktop/portal_dialog.hpp), else `zenity` (GNOME
+// and most desktops) or `kdialog` (KDE) when one is installed, else nothing, and the app falls back
 // to a typed path. ICOCAL_FILE_DIALOG=portal|zenity|kdialog|none chooses (tests use none). Also the
 // folder the app saves into by default and "Open folder".
 #pragma once
