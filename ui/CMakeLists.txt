@@ -33,8 +33,8 @@ add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
           -DROOT=${PROJECT_SOURCE_DIR} "-DFILES=${ICOCAL_EMBEDDED_FILES}"
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
-  DEPENDS ${embedded_sources} ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/render/embed_files.cmake
+  DEPENDS ${embedded_sources} ${CMAKE_CURRENT_SOURCE_DIR}/render/embed_files.cmake
   COMMENT "Embedding shaders and meshes"
   VERBATIM)
 
@@ -44,13 +44,13 @@ add_library(icocal_ui STATIC
   scene/colour_scale.cpp
   scene/geometry.cpp
   scene/heat_map.cpp
-  shader.cpp
-  gl_renderer.cpp
+  render/shader.cpp
+  render/gl_renderer.cpp
   desktop/settings.cpp
   shortcuts.cpp
-  frame_stats.cpp
+  render/frame_stats.cpp
   desktop/layout.cpp
-  theme.cpp
+  render/theme.cpp
   input.cpp
   scene/sphere_model.cpp
   source_link.cpp
@@ -75,7 +75,7 @@ add_library(icocal_ui STATIC
   gravity_dialog.cpp
   guide_overlay.cpp
   panels.cpp
-  overlay.cpp
+  render/overlay.cpp
   app.cpp
 )
 target_include_directories(icocal_ui PUBLIC ${PROJECT_SOURCE_DIR})

@@ -26,13 +26,13 @@
 #include "ui/app_state.hpp"
 #include "ui/capture_controller.hpp"
 #include "ui/desktop/layout_check.hpp"
-#include "ui/embedded.hpp"
-#include "ui/frame_stats.hpp"
-#include "ui/gl.hpp"
-#include "ui/gl_renderer.hpp"
 #include "ui/input.hpp"
 #include "ui/panels.hpp"
-#include "ui/theme.hpp"
+#include "ui/render/embedded.hpp"
+#include "ui/render/frame_stats.hpp"
+#include "ui/render/gl.hpp"
+#include "ui/render/gl_renderer.hpp"
+#include "ui/render/theme.hpp"
 #include "ui/widgets.hpp"
 
 namespace icocal::ui {

@@ -11,8 +11,8 @@
 
 #include "ui/app_state.hpp"
 #include "ui/panels.hpp"
+#include "ui/render/theme.hpp"
 #include "ui/scene/geometry.hpp"
-#include "ui/theme.hpp"
 #include "ui/widgets.hpp"
 
 namespace icocal::ui {

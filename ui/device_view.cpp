@@ -8,10 +8,10 @@
 
 #include "ui/app_state.hpp"
 #include "ui/panels.hpp"
+#include "ui/render/theme.hpp"
 #include "ui/scene/geometry.hpp"
 #include "ui/scene/held_sensor.hpp"
 #include "ui/scene/renderer.hpp"
-#include "ui/theme.hpp"
 #include "ui/widgets.hpp"
 
 namespace icocal::ui {

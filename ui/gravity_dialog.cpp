@@ -13,7 +13,7 @@
 #include "core/model/number_text.hpp"
 #include "ui/app_state.hpp"
 #include "ui/panels.hpp"
-#include "ui/theme.hpp"
+#include "ui/render/theme.hpp"
 #include "ui/widgets.hpp"
 
 namespace icocal::ui {

@@ -8,7 +8,7 @@
 
 #include "ui/app_state.hpp"
 #include "ui/panels.hpp"
-#include "ui/theme.hpp"
+#include "ui/render/theme.hpp"
 #include "ui/widgets.hpp"
 
 namespace icocal::ui {

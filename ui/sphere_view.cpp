@@ -9,8 +9,8 @@
 #include <imgui.h>
 
 #include "ui/app_state.hpp"
-#include "ui/overlay.hpp"
 #include "ui/panels.hpp"
+#include "ui/render/overlay.hpp"
 #include "ui/scene/geometry.hpp"
 #include "ui/scene/renderer.hpp"
 #include "ui/sphere_view_style.hpp"

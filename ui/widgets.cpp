@@ -1,7 +1,7 @@
 #include "ui/widgets.hpp"
 
 #include "ui/desktop/layout_check.hpp"
-#include "ui/theme.hpp"
+#include "ui/render/theme.hpp"
 
 namespace icocal::ui {
 

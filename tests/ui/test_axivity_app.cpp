@@ -25,8 +25,8 @@
 #include "core/model/design.hpp"
 #include "ui/capture_controller.hpp"
 #include "ui/panels.hpp"
+#include "ui/render/theme.hpp"
 #include "ui/scene/renderer.hpp"
-#include "ui/theme.hpp"
 #include "umockdev_testbed.hpp"
 
 namespace icocal::ui {

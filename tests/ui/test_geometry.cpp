@@ -7,7 +7,7 @@
 
 #include "core/model/design.hpp"
 #include "ui/desktop/layout.hpp"
-#include "ui/embedded.hpp"
+#include "ui/render/embedded.hpp"
 #include "ui/scene/camera.hpp"
 #include "ui/scene/colour_scale.hpp"
 #include "ui/scene/geometry.hpp"

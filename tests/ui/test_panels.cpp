@@ -17,10 +17,10 @@
 #include "ui/capture_controller.hpp"
 #include "ui/desktop/layout_check.hpp"
 #include "ui/input.hpp"
-#include "ui/overlay.hpp"
 #include "ui/panels.hpp"
+#include "ui/render/overlay.hpp"
+#include "ui/render/theme.hpp"
 #include "ui/scene/renderer.hpp"
-#include "ui/theme.hpp"
 
 namespace icocal::ui {
 namespace {

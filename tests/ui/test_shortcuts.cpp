@@ -4,7 +4,7 @@
 #include <GLFW/glfw3.h>
 
 #include "ui/desktop/layout.hpp"
-#include "ui/frame_stats.hpp"
+#include "ui/render/frame_stats.hpp"
 #include "ui/shortcuts.hpp"
 
 namespace icocal::ui {

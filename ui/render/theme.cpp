@@ -1,4 +1,4 @@
-#include "ui/theme.hpp"
+#include "ui/render/theme.hpp"
 
 #include <filesystem>
 

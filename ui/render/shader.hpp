@@ -6,7 +6,7 @@
 #include <string_view>
 
 #include "core/model/result.hpp"
-#include "ui/gl.hpp"
+#include "ui/render/gl.hpp"
 
 namespace icocal::ui {
 

@@ -1,4 +1,4 @@
-// Files embedded into the app at build time (ui/embed_files.cmake): GLSL shaders from
+// Files embedded into the app at build time (ui/render/embed_files.cmake): GLSL shaders from
 // shaders/ and meshes from assets/meshes/, so the app runs from any directory.
 #pragma once
 

@@ -5,9 +5,9 @@
 #include <memory>
 #include <optional>
 
+#include "ui/render/shader.hpp"
 #include "ui/scene/geometry.hpp"
 #include "ui/scene/renderer.hpp"
-#include "ui/shader.hpp"
 
 namespace icocal::ui {
 

@@ -1,4 +1,4 @@
-#include "ui/gl_renderer.hpp"
+#include "ui/render/gl_renderer.hpp"
 
 #include <cmath>
 
@@ -6,7 +6,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
-#include "ui/overlay.hpp"
+#include "ui/render/overlay.hpp"
 
 namespace icocal::ui {
 

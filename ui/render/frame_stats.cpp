@@ -1,4 +1,4 @@
-#include "ui/frame_stats.hpp"
+#include "ui/render/frame_stats.hpp"
 
 #include <algorithm>
 #include <cmath>

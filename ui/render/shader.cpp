@@ -1,10 +1,10 @@
-#include "ui/shader.hpp"
+#include "ui/render/shader.hpp"
 
 #include <fstream>
 #include <sstream>
 #include <vector>
 
-#include "ui/embedded.hpp"
+#include "ui/render/embedded.hpp"
 
 namespace icocal::ui {
 

@@ -1,4 +1,4 @@
-#include "ui/overlay.hpp"
+#include "ui/render/overlay.hpp"
 
 #include <cstddef>
 
