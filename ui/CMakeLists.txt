@@ -47,23 +47,23 @@ add_library(icocal_ui STATIC
   render/shader.cpp
   render/gl_renderer.cpp
   desktop/settings.cpp
-  shortcuts.cpp
+  control/shortcuts.cpp
   render/frame_stats.cpp
   desktop/layout.cpp
   render/theme.cpp
   input.cpp
   scene/sphere_model.cpp
-  source_link.cpp
-  session_keeper.cpp
-  export_actions.cpp
-  demo_mode.cpp
+  control/source_link.cpp
+  control/session_keeper.cpp
+  control/export_actions.cpp
+  control/demo_mode.cpp
   scene/held_sensor.cpp
   desktop/file_dialog.cpp
-  recording_start.cpp
+  control/recording_start.cpp
   desktop/portal_dialog.cpp
-  plain_errors.cpp
+  control/plain_errors.cpp
   desktop/layout_check.cpp
-  capture_controller.cpp
+  control/capture_controller.cpp
   widgets.cpp
   menu_bar.cpp
   device_panel.cpp

@@ -23,8 +23,8 @@
 #include <imgui_impl_opengl3.h>
 #include <stb_image_write.h>
 
-#include "ui/app_state.hpp"
-#include "ui/capture_controller.hpp"
+#include "ui/control/app_state.hpp"
+#include "ui/control/capture_controller.hpp"
 #include "ui/desktop/layout_check.hpp"
 #include "ui/input.hpp"
 #include "ui/panels.hpp"

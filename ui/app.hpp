@@ -2,7 +2,7 @@
 // headless modes the tests and docs use (--screenshot, --bench-frames).
 #pragma once
 
-#include "ui/app_options.hpp"
+#include "ui/control/app_options.hpp"
 
 namespace icocal::ui {
 

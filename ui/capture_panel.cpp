@@ -9,7 +9,7 @@
 
 #include <imgui.h>
 
-#include "ui/app_state.hpp"
+#include "ui/control/app_state.hpp"
 #include "ui/panels.hpp"
 #include "ui/render/theme.hpp"
 #include "ui/scene/geometry.hpp"

@@ -8,9 +8,9 @@
 #include <imgui.h>
 
 #include "core/files/calibration_file.hpp"
-#include "ui/app_state.hpp"
+#include "ui/control/app_state.hpp"
+#include "ui/control/plain_errors.hpp"
 #include "ui/panels.hpp"
-#include "ui/plain_errors.hpp"
 #include "ui/render/theme.hpp"
 #include "ui/widgets.hpp"
 

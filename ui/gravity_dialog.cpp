@@ -11,7 +11,7 @@
 #include <imgui.h>
 
 #include "core/model/number_text.hpp"
-#include "ui/app_state.hpp"
+#include "ui/control/app_state.hpp"
 #include "ui/panels.hpp"
 #include "ui/render/theme.hpp"
 #include "ui/widgets.hpp"

@@ -1,7 +1,7 @@
 // The first-run guide (three steps) and the keyboard-shortcut help, as modal windows.
 #include <imgui.h>
 
-#include "ui/app_state.hpp"
+#include "ui/control/app_state.hpp"
 #include "ui/panels.hpp"
 #include "ui/render/theme.hpp"
 #include "ui/widgets.hpp"

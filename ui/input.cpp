@@ -6,7 +6,7 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
-#include "ui/app_state.hpp"
+#include "ui/control/app_state.hpp"
 
 namespace icocal::ui {
 

@@ -1,4 +1,4 @@
-// Reads this frame's key presses from ImGui and turns them into actions (ui/shortcuts.hpp).
+// Reads this frame's key presses from ImGui and turns them into actions (ui/control/shortcuts.hpp).
 #pragma once
 
 namespace icocal::ui {

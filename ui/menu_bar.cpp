@@ -6,7 +6,7 @@
 
 #include <imgui.h>
 
-#include "ui/app_state.hpp"
+#include "ui/control/app_state.hpp"
 #include "ui/panels.hpp"
 #include "ui/render/theme.hpp"
 #include "ui/widgets.hpp"

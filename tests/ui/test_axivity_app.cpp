@@ -23,7 +23,7 @@
 #include "core/files/axivity_key.hpp"
 #include "core/files/cwa_writer.hpp"
 #include "core/model/design.hpp"
-#include "ui/capture_controller.hpp"
+#include "ui/control/capture_controller.hpp"
 #include "ui/panels.hpp"
 #include "ui/render/theme.hpp"
 #include "ui/scene/renderer.hpp"

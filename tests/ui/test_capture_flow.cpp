@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "core/files/calibration_file.hpp"
-#include "ui/capture_controller.hpp"
+#include "ui/control/capture_controller.hpp"
 
 namespace icocal::ui {
 namespace {

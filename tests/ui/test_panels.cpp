@@ -14,7 +14,7 @@
 
 #include "core/files/calibration_file.hpp"
 #include "core/model/fit.hpp"
-#include "ui/capture_controller.hpp"
+#include "ui/control/capture_controller.hpp"
 #include "ui/desktop/layout_check.hpp"
 #include "ui/input.hpp"
 #include "ui/panels.hpp"

@@ -18,7 +18,7 @@
 #include "core/files/calibration_file.hpp"
 #include "core/files/cwa_writer.hpp"
 #include "core/model/design.hpp"
-#include "ui/capture_controller.hpp"
+#include "ui/control/capture_controller.hpp"
 
 namespace icocal::ui {
 namespace {

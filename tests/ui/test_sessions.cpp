@@ -9,10 +9,10 @@
 
 #include <gtest/gtest.h>
 
-#include "ui/capture_controller.hpp"
+#include "ui/control/capture_controller.hpp"
+#include "ui/control/plain_errors.hpp"
+#include "ui/control/session_keeper.hpp"
 #include "ui/desktop/file_dialog.hpp"
-#include "ui/plain_errors.hpp"
-#include "ui/session_keeper.hpp"
 
 namespace icocal::ui {
 namespace {

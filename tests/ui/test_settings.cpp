@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "ui/capture_controller.hpp"
+#include "ui/control/capture_controller.hpp"
 #include "ui/desktop/settings.hpp"
 
 namespace icocal::ui {

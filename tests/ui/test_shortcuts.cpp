@@ -3,9 +3,9 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include "ui/control/shortcuts.hpp"
 #include "ui/desktop/layout.hpp"
 #include "ui/render/frame_stats.hpp"
-#include "ui/shortcuts.hpp"
 
 namespace icocal::ui {
 namespace {

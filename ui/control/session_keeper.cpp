@@ -1,4 +1,4 @@
-#include "ui/session_keeper.hpp"
+#include "ui/control/session_keeper.hpp"
 
 #include <algorithm>
 #include <filesystem>

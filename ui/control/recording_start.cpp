@@ -1,4 +1,4 @@
-#include "ui/recording_start.hpp"
+#include "ui/control/recording_start.hpp"
 
 #include <filesystem>
 

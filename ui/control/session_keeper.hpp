@@ -9,7 +9,7 @@
 
 #include "core/capture/session.hpp"
 #include "core/model/result.hpp"
-#include "ui/app_state.hpp"
+#include "ui/control/app_state.hpp"
 
 namespace icocal::ui {
 

@@ -1,4 +1,4 @@
-#include "ui/plain_errors.hpp"
+#include "ui/control/plain_errors.hpp"
 
 namespace icocal::ui {
 

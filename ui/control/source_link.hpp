@@ -17,7 +17,7 @@
 #include "core/capture/sample.hpp"
 #include "core/capture/sensor.hpp"
 #include "core/model/result.hpp"
-#include "ui/app_state.hpp"
+#include "ui/control/app_state.hpp"
 
 namespace icocal {
 class ImuSource;

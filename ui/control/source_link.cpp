@@ -1,4 +1,4 @@
-#include "ui/source_link.hpp"
+#include "ui/control/source_link.hpp"
 
 #ifdef ICOCAL_UI_WITH_DEVICES
 #include <cstdio>

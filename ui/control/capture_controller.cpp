@@ -1,4 +1,4 @@
-#include "ui/capture_controller.hpp"
+#include "ui/control/capture_controller.hpp"
 
 #include <algorithm>
 #include <cmath>

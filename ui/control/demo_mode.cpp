@@ -1,4 +1,4 @@
-#include "ui/demo_mode.hpp"
+#include "ui/control/demo_mode.hpp"
 
 namespace icocal::ui {
 

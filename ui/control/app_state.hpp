@@ -10,12 +10,12 @@
 #include "core/capture/session.hpp"
 #include "core/files/calibration_file.hpp"
 #include "core/files/report.hpp"
+#include "ui/control/shortcuts.hpp"
 #include "ui/desktop/layout.hpp"
 #include "ui/desktop/settings.hpp"
 #include "ui/scene/heat_map.hpp"
 #include "ui/scene/held_sensor.hpp"
 #include "ui/scene/sphere_model.hpp"
-#include "ui/shortcuts.hpp"
 
 namespace icocal::ui {
 

@@ -7,7 +7,7 @@
 #include "core/capture/session.hpp"
 #include "core/files/calibration_file.hpp"
 #include "core/model/result.hpp"
-#include "ui/app_state.hpp"
+#include "ui/control/app_state.hpp"
 
 namespace icocal::ui {
 

@@ -1,4 +1,4 @@
-#include "ui/export_actions.hpp"
+#include "ui/control/export_actions.hpp"
 
 #include <cctype>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "ui/shortcuts.hpp"
+#include "ui/control/shortcuts.hpp"
 
 #include <array>
 

@@ -1,10 +1,10 @@
 // Connects the sample stream (a device source, or the fast-forwarded demo tour) to the
 // capture session on the UI thread, carries out the panels' requests, and turns the
 // session's snapshot into what the views draw. The concerns are units of their own:
-// ui/source_link.hpp (connecting, the device list, recording), ui/session_keeper.hpp (the
-// session and its journal), ui/export_actions.hpp (export and load), ui/demo_mode.hpp (the
-// demo tour). Everything here runs on the UI thread, once per frame. No GL or ImGui in here,
-// so the capture flow is tested without a window.
+// ui/control/source_link.hpp (connecting, the device list, recording),
+// ui/control/session_keeper.hpp (the session and its journal), ui/control/export_actions.hpp
+// (export and load), ui/control/demo_mode.hpp (the demo tour). Everything here runs on the UI
+// thread, once per frame. No GL or ImGui in here, so the capture flow is tested without a window.
 #pragma once
 
 #include <chrono>
@@ -16,15 +16,15 @@
 
 #include "core/capture/session.hpp"
 #include "core/model/result.hpp"
-#include "ui/app_options.hpp"
-#include "ui/app_state.hpp"
-#include "ui/demo_mode.hpp"
+#include "ui/control/app_options.hpp"
+#include "ui/control/app_state.hpp"
+#include "ui/control/demo_mode.hpp"
+#include "ui/control/export_actions.hpp"
+#include "ui/control/recording_start.hpp"
+#include "ui/control/session_keeper.hpp"
+#include "ui/control/source_link.hpp"
 #include "ui/desktop/file_dialog.hpp"
-#include "ui/export_actions.hpp"
-#include "ui/recording_start.hpp"
 #include "ui/scene/held_sensor.hpp"
-#include "ui/session_keeper.hpp"
-#include "ui/source_link.hpp"
 
 namespace icocal::ui {
 
