@@ -51,7 +51,7 @@ add_library(icocal_ui STATIC
   render/frame_stats.cpp
   desktop/layout.cpp
   render/theme.cpp
-  input.cpp
+  panels/input.cpp
   scene/sphere_model.cpp
   control/source_link.cpp
   control/session_keeper.cpp
@@ -64,17 +64,17 @@ add_library(icocal_ui STATIC
   control/plain_errors.cpp
   desktop/layout_check.cpp
   control/capture_controller.cpp
-  widgets.cpp
-  menu_bar.cpp
-  device_panel.cpp
-  capture_panel.cpp
-  sphere_view.cpp
-  device_view.cpp
-  results_panel.cpp
-  export_panel.cpp
-  gravity_dialog.cpp
-  guide_overlay.cpp
-  panels.cpp
+  panels/widgets.cpp
+  panels/menu_bar.cpp
+  panels/device_panel.cpp
+  panels/capture_panel.cpp
+  panels/sphere_view.cpp
+  panels/device_view.cpp
+  panels/results_panel.cpp
+  panels/export_panel.cpp
+  panels/gravity_dialog.cpp
+  panels/guide_overlay.cpp
+  panels/panels.cpp
   render/overlay.cpp
   app.cpp
 )

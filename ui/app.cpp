@@ -26,14 +26,14 @@
 #include "ui/control/app_state.hpp"
 #include "ui/control/capture_controller.hpp"
 #include "ui/desktop/layout_check.hpp"
-#include "ui/input.hpp"
-#include "ui/panels.hpp"
+#include "ui/panels/input.hpp"
+#include "ui/panels/panels.hpp"
+#include "ui/panels/widgets.hpp"
 #include "ui/render/embedded.hpp"
 #include "ui/render/frame_stats.hpp"
 #include "ui/render/gl.hpp"
 #include "ui/render/gl_renderer.hpp"
 #include "ui/render/theme.hpp"
-#include "ui/widgets.hpp"
 
 namespace icocal::ui {
 

@@ -24,7 +24,7 @@
 #include "core/files/cwa_writer.hpp"
 #include "core/model/design.hpp"
 #include "ui/control/capture_controller.hpp"
-#include "ui/panels.hpp"
+#include "ui/panels/panels.hpp"
 #include "ui/render/theme.hpp"
 #include "ui/scene/renderer.hpp"
 #include "umockdev_testbed.hpp"

@@ -20,10 +20,10 @@
 #include "core/model/design.hpp"
 #include "tests/ui/x_server.hpp"
 #include "ui/desktop/layout_check.hpp"
+#include "ui/panels/sphere_view_style.hpp"
 #include "ui/scene/camera.hpp"
 #include "ui/scene/colour_scale.hpp"
 #include "ui/scene/heat_map.hpp"
-#include "ui/sphere_view_style.hpp"
 
 namespace icocal::ui {
 namespace {

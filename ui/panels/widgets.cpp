@@ -1,4 +1,4 @@
-#include "ui/widgets.hpp"
+#include "ui/panels/widgets.hpp"
 
 #include "ui/desktop/layout_check.hpp"
 #include "ui/render/theme.hpp"

@@ -10,10 +10,10 @@
 #include <imgui.h>
 
 #include "ui/control/app_state.hpp"
-#include "ui/panels.hpp"
+#include "ui/panels/panels.hpp"
+#include "ui/panels/widgets.hpp"
 #include "ui/render/theme.hpp"
 #include "ui/scene/geometry.hpp"
-#include "ui/widgets.hpp"
 
 namespace icocal::ui {
 

@@ -10,9 +10,9 @@
 #include "core/files/calibration_file.hpp"
 #include "ui/control/app_state.hpp"
 #include "ui/control/plain_errors.hpp"
-#include "ui/panels.hpp"
+#include "ui/panels/panels.hpp"
+#include "ui/panels/widgets.hpp"
 #include "ui/render/theme.hpp"
-#include "ui/widgets.hpp"
 
 namespace icocal::ui {
 

@@ -9,11 +9,11 @@
 #include <imgui.h>
 
 #include "ui/control/app_state.hpp"
-#include "ui/panels.hpp"
+#include "ui/panels/panels.hpp"
+#include "ui/panels/sphere_view_style.hpp"
 #include "ui/render/overlay.hpp"
 #include "ui/scene/geometry.hpp"
 #include "ui/scene/renderer.hpp"
-#include "ui/sphere_view_style.hpp"
 
 namespace icocal::ui {
 

@@ -1,4 +1,4 @@
-#include "ui/input.hpp"
+#include "ui/panels/input.hpp"
 
 #include <vector>
 

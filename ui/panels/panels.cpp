@@ -1,5 +1,5 @@
 // The one list of the app's panels and views, in drawing order.
-#include "ui/panels.hpp"
+#include "ui/panels/panels.hpp"
 
 namespace icocal::ui {
 

@@ -7,8 +7,8 @@
 #include <imgui.h>
 
 #include "ui/control/app_state.hpp"
-#include "ui/panels.hpp"
-#include "ui/widgets.hpp"
+#include "ui/panels/panels.hpp"
+#include "ui/panels/widgets.hpp"
 
 namespace icocal::ui {
 

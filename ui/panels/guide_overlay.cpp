@@ -2,9 +2,9 @@
 #include <imgui.h>
 
 #include "ui/control/app_state.hpp"
-#include "ui/panels.hpp"
+#include "ui/panels/panels.hpp"
+#include "ui/panels/widgets.hpp"
 #include "ui/render/theme.hpp"
-#include "ui/widgets.hpp"
 
 namespace icocal::ui {
 
