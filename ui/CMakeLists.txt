@@ -1,8 +1,11 @@
-# icocal_ui: the desktop app's renderer (OpenGL 3.3 core), views and panels (Dear ImGui 1.86).
+# icocal_ui: the desktop app's renderer (OpenGL 3.3 core), views and panels (Dear ImGui 1.86), in
+# rooms that depend one way (docs/architecture.md; tests/core/test_rooms.cpp keeps it so):
+# scene/ uses none of the others; desktop/ and render/ use scene/; control/ uses desktop/ and
+# scene/; panels/ uses all four; app.cpp, the window, uses them all.
 # Shaders are GLSL files in shaders/, embedded at build time with the body mesh from assets/.
 find_package(OpenGL REQUIRED)
 pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
-# GIO's D-Bus client: the desktop portal's file chooser (portal_dialog.cpp).
+# GIO's D-Bus client: the desktop portal's file chooser (desktop/portal_dialog.cpp).
 pkg_check_modules(GIO REQUIRED IMPORTED_TARGET GLOBAL gio-2.0)
 find_package(glm REQUIRED)
 
@@ -40,42 +43,47 @@ add_custom_command(
 
 add_library(icocal_ui STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
+  # scene/: what the 3-D views show: plain data and geometry, no GL, no ImGui
   scene/camera.cpp
   scene/colour_scale.cpp
   scene/geometry.cpp
   scene/heat_map.cpp
-  render/shader.cpp
-  render/gl_renderer.cpp
-  desktop/settings.cpp
-  control/shortcuts.cpp
-  render/frame_stats.cpp
-  desktop/layout.cpp
-  render/theme.cpp
-  panels/input.cpp
-  scene/sphere_model.cpp
-  control/source_link.cpp
-  control/session_keeper.cpp
-  control/export_actions.cpp
-  control/demo_mode.cpp
   scene/held_sensor.cpp
+  scene/sphere_model.cpp
+  # desktop/: the window layout, settings, file dialogs and the portal
   desktop/file_dialog.cpp
-  control/recording_start.cpp
-  desktop/portal_dialog.cpp
-  control/plain_errors.cpp
+  desktop/layout.cpp
   desktop/layout_check.cpp
+  desktop/portal_dialog.cpp
+  desktop/settings.cpp
+  # render/: the OpenGL layer, the theme and fonts
+  render/frame_stats.cpp
+  render/gl_renderer.cpp
+  render/overlay.cpp
+  render/shader.cpp
+  render/theme.cpp
+  # control/: the app's state and control: the capture controller and its parts
   control/capture_controller.cpp
-  panels/widgets.cpp
-  panels/menu_bar.cpp
-  panels/device_panel.cpp
+  control/demo_mode.cpp
+  control/export_actions.cpp
+  control/plain_errors.cpp
+  control/recording_start.cpp
+  control/session_keeper.cpp
+  control/shortcuts.cpp
+  control/source_link.cpp
+  # panels/: the panels, dialogs and views, drawn with ImGui
   panels/capture_panel.cpp
-  panels/sphere_view.cpp
+  panels/device_panel.cpp
   panels/device_view.cpp
-  panels/results_panel.cpp
   panels/export_panel.cpp
   panels/gravity_dialog.cpp
   panels/guide_overlay.cpp
+  panels/input.cpp
+  panels/menu_bar.cpp
   panels/panels.cpp
-  render/overlay.cpp
+  panels/results_panel.cpp
+  panels/sphere_view.cpp
+  panels/widgets.cpp
   app.cpp
 )
 target_include_directories(icocal_ui PUBLIC ${PROJECT_SOURCE_DIR})
