@@ -64,12 +64,17 @@ add_library(icocal_ui STATIC
   render/theme.cpp
   # control/: the app's state and control: the capture controller and its parts
   control/capture_controller.cpp
+  control/capture_requests.cpp
   control/demo_mode.cpp
+  control/device_write.cpp
   control/export_actions.cpp
+  control/file_requests.cpp
+  control/live_view.cpp
   control/plain_errors.cpp
   control/recording_start.cpp
   control/session_keeper.cpp
   control/shortcuts.cpp
+  control/simulator_hand.cpp
   control/source_link.cpp
   # panels/: the panels, dialogs and views, drawn with ImGui
   panels/capture_panel.cpp

@@ -1,16 +1,18 @@
 // Connects the sample stream (a device source, or the fast-forwarded demo tour) to the
-// capture session on the UI thread, carries out the panels' requests, and turns the
-// session's snapshot into what the views draw. The concerns are units of their own:
-// ui/control/source_link.hpp (connecting, the device list, recording),
-// ui/control/session_keeper.hpp (the session and its journal), ui/control/export_actions.hpp
-// (export and load), ui/control/demo_mode.hpp (the demo tour). Everything here runs on the UI
-// thread, once per frame. No GL or ImGui in here, so the capture flow is tested without a window.
+// capture session on the UI thread, routes the panels' requests to the part that carries them
+// out (capture_requests.cpp), and turns the session's snapshot into what the views draw. The
+// concerns are units of their own: source_link.hpp (connecting, the device list, recording),
+// simulator_hand.hpp (the simulator turned by hand), session_keeper.hpp (the session and its
+// journal), export_actions.hpp (save and verify), device_write.hpp (Write to device),
+// file_requests.hpp (file dialogs), recording_start.hpp (Start from a recording),
+// live_view.hpp (the trail, the live |a|, gravity), demo_mode.hpp (the demo tour). Everything
+// here runs on the UI thread, once per frame. No GL or ImGui in here, so the capture flow is
+// tested without a window.
 #pragma once
 
 #include <chrono>
-#include <deque>
-#include <future>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -19,12 +21,14 @@
 #include "ui/control/app_options.hpp"
 #include "ui/control/app_state.hpp"
 #include "ui/control/demo_mode.hpp"
+#include "ui/control/device_write.hpp"
 #include "ui/control/export_actions.hpp"
+#include "ui/control/file_requests.hpp"
+#include "ui/control/live_view.hpp"
 #include "ui/control/recording_start.hpp"
 #include "ui/control/session_keeper.hpp"
+#include "ui/control/simulator_hand.hpp"
 #include "ui/control/source_link.hpp"
-#include "ui/desktop/file_dialog.hpp"
-#include "ui/scene/held_sensor.hpp"
 
 namespace icocal::ui {
 
@@ -57,47 +61,38 @@ class CaptureController {
   Session& session() { return keeper_.session(); }
 
  private:
+  // Requests, by concern (capture_requests.cpp); each returns whether the action was its own.
   void carryOut(const Request& r, AppState& state);
-  void carryOutSession(const Request& r, AppState& state);
+  bool carryOutPoses(const Request& r, AppState& state);
+  bool carryOutView(const Request& r, AppState& state);
+  bool carryOutSource(const Request& r, AppState& state);
+  bool carryOutSessions(const Request& r, AppState& state);
+  bool carryOutFiles(const Request& r, AppState& state);
+  bool carryOutRecordingBase(const Request& r, AppState& state);
+  void connectRequested(const Request& r, AppState& state);
+  void openSession(const Request& r, AppState& state);
+  /// Asks before `then` sets a session with poses aside: true when it asked (there are poses).
+  bool askBeforeSettingAside(const std::string& title, const std::string& yes, const Request& then,
+                             const char* verb, AppState& state);
+
   Status connect(const std::string& spec, AppState& state, bool confirmed = false);
   void useDevice(const SensorIdentity& device, AppState& state);
   void feed(std::span<const Sample> samples);
   void refresh(AppState& state);
   void refreshSources(AppState& state);
   void moveHand(AppState& state);
-  void exportTo(const std::string& path, ExportFormat format, AppState& state);
-  void load(const std::string& path, AppState& state);
-  void browse(const DialogRequest& request, Action then, int index, AppState& state);
-  void pollDialog(AppState& state);
-  void pollRecording(AppState& state);
-  void writeToDevice(const Request& r, AppState& state);
-  void pollDeviceWrite(AppState& state);
-  /// Asks before `then` sets a session with poses aside: true when it asked (there are poses).
-  bool askBeforeSettingAside(const std::string& title, const std::string& yes, const Request& then,
-                             const char* verb, AppState& state);
 
   AppOptions options_;
   SessionKeeper keeper_;
   SourceLink link_;
   std::unique_ptr<DemoTour> demo_;
-  HeldSensor hand_;  ///< the simulator in the user's hand (when the source is the simulator)
-  Eigen::Quaterniond press_pose_ = Eigen::Quaterniond::Identity();  ///< hand at drag start
-  bool dragging_ = false;
-  FileDialog dialog_;
-  RecordingStart recording_;              ///< "Start from a recording", read beside the UI thread
-  Action dialog_then_ = Action::kExport;  ///< what the dialog's answer is for…
-  int dialog_index_ = -1;                 ///< …and its argument
-  bool touring_ = false;  ///< the simulator plays its demo tour instead of being held
+  SimulatorHand hand_;  ///< the simulator in the user's hand (when the source is the simulator)
+  FileRequests files_;
+  RecordingStart recording_;  ///< "Start from a recording", read beside the UI thread
+  DeviceWrite device_write_;  ///< Write to device, beside the UI thread
+  LiveView live_;
   std::vector<Sample> buffer_;
-  std::deque<std::pair<double, Vec3>> trail_;  ///< (stream time, live direction)
-  double trail_last_t_ = -1e300;
-  std::deque<Sample> recent_raw_;  ///< last samples, for the loaded calibration's live |a|
-  std::uint64_t last_revision_ = ~std::uint64_t{0};
-  GravityChoice gravity_choice_;  // the settings' choice state.gravity was made from
-  bool gravity_known_ = false;
   std::chrono::steady_clock::time_point last_enumeration_{};
-  std::future<Result<std::string>> device_write_;  ///< Write to device, beside the UI thread
-  std::string device_write_spec_;                  ///< the device written to, reconnected after
 };
 
 }  // namespace icocal::ui

@@ -100,4 +100,30 @@ Status loadCalibration(const std::string& path, AppState& state) {
   return Ok{};
 }
 
+void saveSession(Session& session, const std::string& typed, ExportFormat format, AppState& state) {
+  std::error_code ec;
+  std::filesystem::path path = typed;
+  if (path.is_relative()) path = std::filesystem::absolute(path, ec);
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  const Status st = exportSession(session, path.string(), format, state);
+  if (!st) return;  // the Export panel shows why
+  state.last_saved_path = path.string();
+  state.export_directory = path.parent_path().string();
+  state.settings.export_directory = state.export_directory;
+  if (format == ExportFormat::kCalibrationFile) {
+    state.verify_path = path.string();
+    ++state.verify_path_revision;
+  }
+  state.say("Saved " + path.string(), 6.0);
+}
+
+void verifyCalibration(const std::string& path, AppState& state) {
+  if (auto st = loadCalibration(path, state); !st) {
+    state.load_message = st.error().message;
+    return;
+  }
+  state.load_message.clear();
+  state.say("Loaded " + path + ": hold the sensor still, |a| should read 1.000 g", 6.0);
+}
+
 }  // namespace icocal::ui

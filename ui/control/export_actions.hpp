@@ -27,4 +27,12 @@ Status exportSession(Session& session, const std::string& path, ExportFormat for
 /// it cannot be read).
 Status loadCalibration(const std::string& path, AppState& state);
 
+/// Save: the session's fit to the path typed or chosen (made absolute, its folder created), and
+/// remembered as the export folder; a calibration file becomes the one to verify.
+void saveSession(Session& session, const std::string& typed, ExportFormat format, AppState& state);
+
+/// Verify: loads a calibration file for the live check, or says why it cannot in
+/// state.load_message.
+void verifyCalibration(const std::string& path, AppState& state);
+
 }  // namespace icocal::ui

@@ -33,4 +33,36 @@ std::string plainError(const std::string& m) {
   return m;
 }
 
+// A Connect that failed, in the panel's words: the reason without the advice to run
+// `icocal devices` (the app lists them itself), then what can be opened now.
+std::string connectError(const std::string& spec, std::string message,
+                         const std::vector<SourceChoice>& sources) {
+  for (std::size_t at; (at = message.find("`icocal devices`")) != std::string::npos;) {
+    std::size_t from = at;
+    for (const char* before : {"; ", "? ", ": "}) {
+      const std::size_t b = message.rfind(before, at);
+      if (b != std::string::npos && (from == at || b > from)) from = b;
+    }
+    if (from != at && message[from] == '?') ++from;  // keep the question mark
+    const std::size_t to = message.find(';', at);
+    message.erase(from, to == std::string::npos ? std::string::npos : to - from);
+  }
+  while (!message.empty() && (message.back() == ' ' || message.back() == ';' ||
+                              message.back() == ',' || message.back() == ':'))
+    message.pop_back();
+  const std::string prefix = "cannot open " + spec + ": ";
+  if (message.rfind(prefix, 0) == 0) message.erase(0, prefix.size());
+  std::string text = "Could not connect to " + spec + ": " + message;
+  if (!text.empty() && text.back() != '.' && text.back() != '?') text += '.';
+  std::string usable;
+  for (const SourceChoice& c : sources) {
+    if (!c.note.empty()) continue;
+    usable += "\n  " + c.label + " \xe2\x80\x94 " + c.spec;
+  }
+  text += usable.empty()
+              ? "\nNothing else can be opened now: plug the sensor in and wait a few seconds."
+              : "\nWhat can be opened now (pick it above, or type its spec):" + usable;
+  return text;
+}
+
 }  // namespace icocal::ui

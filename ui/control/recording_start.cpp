@@ -48,4 +48,29 @@ std::optional<Result<RecordingOutcome>> RecordingStart::poll() {
   return answer;
 }
 
+void showRecordingStart(RecordingStart& recording, Session& session, AppState& state) {
+  RecordingView& view = state.recording;
+  if (recording.running()) {
+    view.running = true;
+    view.progress = recording.progress();
+    view.reading = std::filesystem::path(recording.path()).filename().string();
+    state.animating = true;  // the progress bar moves
+    return;
+  }
+  auto answer = recording.poll();
+  if (!answer) return;
+  view.running = false;
+  if (!*answer) {
+    state.say(answer->error().message, 12.0);
+    return;
+  }
+  view.summary = (*answer)->summary;
+  view.warnings = (*answer)->warnings;
+  session.startFromRecording(std::move((*answer)->base));
+  state.say("Started from " + view.reading + ": " +
+                (session.recording()->top_up_targets.empty() ? std::string("no desk pose is needed")
+                                                             : "take the highlighted desk targets"),
+            8.0);
+}
+
 }  // namespace icocal::ui

@@ -12,8 +12,10 @@
 #include <thread>
 #include <vector>
 
+#include "core/capture/session.hpp"
 #include "core/files/recording_base.hpp"
 #include "core/model/result.hpp"
+#include "ui/control/app_state.hpp"
 
 namespace icocal::ui {
 
@@ -45,5 +47,9 @@ class RecordingStart {
   std::shared_ptr<std::atomic<double>> progress_ = std::make_shared<std::atomic<double>>(0.0);
   std::shared_ptr<std::optional<Result<RecordingOutcome>>> result_;
 };
+
+/// Once a frame: the read's progress into state.recording while it runs; its outcome when it
+/// ends (the session starts from the recording's base, or the error is said).
+void showRecordingStart(RecordingStart& recording, Session& session, AppState& state);
 
 }  // namespace icocal::ui
