@@ -81,6 +81,102 @@ std::vector<std::string> checkLayout(const FrameLayout& f) {
   return problems;
 }
 
+namespace {
+
+// Where the font atlas keeps what is not a glyph (its white pixel, its band of baked lines) and
+// which character each glyph is, by its top-left UV.
+struct AtlasIndex {
+  ImVec2 white_uv;
+  float lines_u0 = 2.0f, lines_u1 = -1.0f, lines_v0 = 2.0f, lines_v1 = -1.0f;
+  std::map<std::pair<float, float>, unsigned> glyph_at;
+
+  bool inLines(const ImVec2& uv) const {
+    return uv.x >= lines_u0 - 1e-6f && uv.x <= lines_u1 + 1e-6f && uv.y >= lines_v0 - 1e-6f &&
+           uv.y <= lines_v1 + 1e-6f;
+  }
+};
+
+AtlasIndex atlasIndex(const ImGuiIO& io) {
+  AtlasIndex atlas;
+  atlas.white_uv = ImGui::GetFontTexUvWhitePixel();
+  for (const ImVec4& l : io.Fonts->TexUvLines) {
+    atlas.lines_u0 = std::min({atlas.lines_u0, l.x, l.z});
+    atlas.lines_u1 = std::max({atlas.lines_u1, l.x, l.z});
+    atlas.lines_v0 = std::min({atlas.lines_v0, l.y, l.w});
+    atlas.lines_v1 = std::max({atlas.lines_v1, l.y, l.w});
+  }
+  for (const ImFont* f : io.Fonts->Fonts)
+    for (const ImFontGlyph& g : f->Glyphs)
+      if (g.Visible) atlas.glyph_at.emplace(std::make_pair(g.U0, g.V0), g.Codepoint);
+  return atlas;
+}
+
+// The panel a draw list belongs to: its own list, or one of its child windows ("Capture/poses_…":
+// a scrolling table, whose rows are clipped at its edges by design, `child`). -1: none.
+int ownerPanel(const ImDrawList* list, const std::vector<PanelBox>& panels, bool& child) {
+  int panel = -1;
+  child = false;
+  for (std::size_t p = 0; p < panels.size() && list->_OwnerName; ++p) {
+    const std::string& name = panels[p].name;
+    if (std::strcmp(list->_OwnerName, name.c_str()) == 0) panel = static_cast<int>(p);
+    if (std::strncmp(list->_OwnerName, name.c_str(), name.size()) == 0 &&
+        list->_OwnerName[name.size()] == '/')
+      panel = static_cast<int>(p), child = true;
+  }
+  return panel;
+}
+
+// Tooltips and popups cover the panels by design: not checked.
+bool coversByDesign(const ImDrawList* list) {
+  return list->_OwnerName && (std::strncmp(list->_OwnerName, "##Tooltip", 9) == 0 ||
+                              std::strncmp(list->_OwnerName, "##Popup", 7) == 0 ||
+                              std::strncmp(list->_OwnerName, "##Menu_", 7) == 0);
+}
+
+// The glyphs one draw command of `list` draws, into f.glyphs.
+void collectGlyphs(const ImDrawList* list, const ImDrawCmd& cmd, const AtlasIndex& atlas, int panel,
+                   bool child, int& sequence, FrameLayout& f) {
+  // Glyphs are textured quads: four consecutive vertices indexed (a, a+1, a+2, a, a+2,
+  // a+3), their UVs off the atlas' white pixel. Other shapes (rounded frames, lines) have
+  // other index counts, so the scan steps one triangle at a time until a quad starts.
+  for (unsigned k = 0; k + 5 < cmd.ElemCount;) {
+    const ImDrawIdx* idx = list->IdxBuffer.Data + cmd.IdxOffset + k;
+    const unsigned a = idx[0];
+    const bool quad =
+        idx[1] == a + 1 && idx[2] == a + 2 && idx[3] == a && idx[4] == a + 2 && idx[5] == a + 3;
+    if (!quad) {
+      k += 3;
+      continue;
+    }
+    k += 6;
+    const ImDrawVert& v0 = list->VtxBuffer[static_cast<int>(cmd.VtxOffset + a)];
+    const ImDrawVert& v2 = list->VtxBuffer[static_cast<int>(cmd.VtxOffset + a + 2)];
+    const bool white = std::abs(v0.uv.x - atlas.white_uv.x) < 1e-6f &&
+                       std::abs(v0.uv.y - atlas.white_uv.y) < 1e-6f;
+    if (white || (v0.uv.x == v2.uv.x && v0.uv.y == v2.uv.y)) continue;
+    // Thick anti-aliased lines are textured quads too, from the atlas' baked line band.
+    if (atlas.inLines(v0.uv) && atlas.inLines(v2.uv)) continue;
+    float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
+    for (unsigned c = 0; c < 4; ++c) {
+      const ImDrawVert& v = list->VtxBuffer[static_cast<int>(cmd.VtxOffset + a + c)];
+      x0 = std::min(x0, v.pos.x), y0 = std::min(y0, v.pos.y);
+      x1 = std::max(x1, v.pos.x), y1 = std::max(y1, v.pos.y);
+    }
+    // Only what is visible: ImGui's GPU clip rectangle hides the rest, and a glyph it
+    // hides in part is text cut at an edge.
+    const bool cut = !child && (x0 < cmd.ClipRect.x - 1 || y0 < cmd.ClipRect.y - 1 ||
+                                x1 > cmd.ClipRect.z + 1 || y1 > cmd.ClipRect.w + 1);
+    x0 = std::max(x0, cmd.ClipRect.x), y0 = std::max(y0, cmd.ClipRect.y);
+    x1 = std::min(x1, cmd.ClipRect.z), y1 = std::min(y1, cmd.ClipRect.w);
+    if (x1 <= x0 || y1 <= y0) continue;
+    const auto g = atlas.glyph_at.find({std::min(v0.uv.x, v2.uv.x), std::min(v0.uv.y, v2.uv.y)});
+    f.glyphs.push_back({Rect{x0, y0, x1 - x0, y1 - y0}, panel, sequence++, cut,
+                        g == atlas.glyph_at.end() ? 0u : g->second});
+  }
+}
+
+}  // namespace
+
 FrameLayout collectLayout(const std::vector<PanelBox>& panels) {
   FrameLayout f;
   const ImGuiIO& io = ImGui::GetIO();
@@ -89,83 +185,17 @@ FrameLayout collectLayout(const std::vector<PanelBox>& panels) {
   f.panels = panels;
   const ImDrawData* data = ImGui::GetDrawData();
   if (!data) return f;
-  const ImVec2 white_uv = ImGui::GetFontTexUvWhitePixel();
-  // The atlas' block of baked lines (UV).
-  float lines_u0 = 2.0f, lines_u1 = -1.0f, lines_v0 = 2.0f, lines_v1 = -1.0f;
-  for (const ImVec4& l : io.Fonts->TexUvLines) {
-    lines_u0 = std::min({lines_u0, l.x, l.z});
-    lines_u1 = std::max({lines_u1, l.x, l.z});
-    lines_v0 = std::min({lines_v0, l.y, l.w});
-    lines_v1 = std::max({lines_v1, l.y, l.w});
-  }
+  const AtlasIndex atlas = atlasIndex(io);
   const ImTextureID font = io.Fonts->TexID;
-  // Each glyph of the atlas by its top-left UV, to read back which character a quad draws.
-  std::map<std::pair<float, float>, unsigned> glyph_at;
-  for (const ImFont* f : io.Fonts->Fonts)
-    for (const ImFontGlyph& g : f->Glyphs)
-      if (g.Visible) glyph_at.emplace(std::make_pair(g.U0, g.V0), g.Codepoint);
   for (int l = 0; l < data->CmdListsCount; ++l) {
     const ImDrawList* list = data->CmdLists[l];
-    // A panel's own list, or one of its child windows ("Capture/poses_…": a scrolling
-    // table, whose rows are clipped at its edges by design).
-    int panel = -1;
     bool child = false;
-    for (std::size_t p = 0; p < panels.size() && list->_OwnerName; ++p) {
-      const std::string& name = panels[p].name;
-      if (std::strcmp(list->_OwnerName, name.c_str()) == 0) panel = static_cast<int>(p);
-      if (std::strncmp(list->_OwnerName, name.c_str(), name.size()) == 0 &&
-          list->_OwnerName[name.size()] == '/')
-        panel = static_cast<int>(p), child = true;
-    }
-    // Tooltips and popups cover the panels by design: not checked.
-    if (list->_OwnerName && (std::strncmp(list->_OwnerName, "##Tooltip", 9) == 0 ||
-                             std::strncmp(list->_OwnerName, "##Popup", 7) == 0 ||
-                             std::strncmp(list->_OwnerName, "##Menu_", 7) == 0))
-      continue;
+    const int panel = ownerPanel(list, panels, child);
+    if (coversByDesign(list)) continue;
     int sequence = 0;
     for (const ImDrawCmd& cmd : list->CmdBuffer) {
       if (cmd.UserCallback || cmd.TextureId != font) continue;
-      // Glyphs are textured quads: four consecutive vertices indexed (a, a+1, a+2, a, a+2,
-      // a+3), their UVs off the atlas' white pixel. Other shapes (rounded frames, lines) have
-      // other index counts, so the scan steps one triangle at a time until a quad starts.
-      for (unsigned k = 0; k + 5 < cmd.ElemCount;) {
-        const ImDrawIdx* idx = list->IdxBuffer.Data + cmd.IdxOffset + k;
-        const unsigned a = idx[0];
-        const bool quad =
-            idx[1] == a + 1 && idx[2] == a + 2 && idx[3] == a && idx[4] == a + 2 && idx[5] == a + 3;
-        if (!quad) {
-          k += 3;
-          continue;
-        }
-        k += 6;
-        const ImDrawVert& v0 = list->VtxBuffer[static_cast<int>(cmd.VtxOffset + a)];
-        const ImDrawVert& v2 = list->VtxBuffer[static_cast<int>(cmd.VtxOffset + a + 2)];
-        const bool white =
-            std::abs(v0.uv.x - white_uv.x) < 1e-6f && std::abs(v0.uv.y - white_uv.y) < 1e-6f;
-        if (white || (v0.uv.x == v2.uv.x && v0.uv.y == v2.uv.y)) continue;
-        // Thick anti-aliased lines are textured quads too, from the atlas' baked line band.
-        const auto inLines = [&](const ImVec2& uv) {
-          return uv.x >= lines_u0 - 1e-6f && uv.x <= lines_u1 + 1e-6f && uv.y >= lines_v0 - 1e-6f &&
-                 uv.y <= lines_v1 + 1e-6f;
-        };
-        if (inLines(v0.uv) && inLines(v2.uv)) continue;
-        float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
-        for (unsigned c = 0; c < 4; ++c) {
-          const ImDrawVert& v = list->VtxBuffer[static_cast<int>(cmd.VtxOffset + a + c)];
-          x0 = std::min(x0, v.pos.x), y0 = std::min(y0, v.pos.y);
-          x1 = std::max(x1, v.pos.x), y1 = std::max(y1, v.pos.y);
-        }
-        // Only what is visible: ImGui's GPU clip rectangle hides the rest, and a glyph it
-        // hides in part is text cut at an edge.
-        const bool cut = !child && (x0 < cmd.ClipRect.x - 1 || y0 < cmd.ClipRect.y - 1 ||
-                                    x1 > cmd.ClipRect.z + 1 || y1 > cmd.ClipRect.w + 1);
-        x0 = std::max(x0, cmd.ClipRect.x), y0 = std::max(y0, cmd.ClipRect.y);
-        x1 = std::min(x1, cmd.ClipRect.z), y1 = std::min(y1, cmd.ClipRect.w);
-        if (x1 <= x0 || y1 <= y0) continue;
-        const auto g = glyph_at.find({std::min(v0.uv.x, v2.uv.x), std::min(v0.uv.y, v2.uv.y)});
-        f.glyphs.push_back({Rect{x0, y0, x1 - x0, y1 - y0}, panel, sequence++, cut,
-                            g == glyph_at.end() ? 0u : g->second});
-      }
+      collectGlyphs(list, cmd, atlas, panel, child, sequence, f);
     }
   }
   return f;

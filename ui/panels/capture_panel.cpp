@@ -31,11 +31,18 @@ class CapturePanel final : public Panel {
  private:
   void contents(AppState& state) {
     const SessionSnapshot& s = state.snapshot;
+    progress(s, state);
+    stillnessGauge(s, state);
+    nextPose(s);
+    controls(s, state);
+    poseList(s, state);
+  }
+
+  // n / 12 targets, and the poses in total.
+  static void progress(const SessionSnapshot& s, const AppState& state) {
     int captured = 0;
     for (bool c : s.target_captured) captured += c ? 1 : 0;
     char text[192];
-
-    // Progress.
     ImGui::PushFont(largeFont());
     ImGui::Text("%d / %d", captured, kTargetCount);
     ImGui::PopFont();
@@ -50,8 +57,11 @@ class CapturePanel final : public Panel {
     ImGui::ProgressBar(static_cast<float>(captured) / kTargetCount, ImVec2(-1, 6 * state.scale),
                        "");
     ImGui::PopStyleColor();
+  }
 
-    // Stillness gauge (greyed, with the reason, when nothing streams).
+  // The stillness gauge (greyed, with the reason, when nothing streams).
+  static void stillnessGauge(const SessionSnapshot& s, const AppState& state) {
+    char text[192];
     heading("Hold still");
     const std::string stale = staleReason(state.device);
     if (!stale.empty()) {
@@ -84,8 +94,11 @@ class CapturePanel final : public Panel {
             13.0);
     }
     ImGui::EndDisabled();
+  }
 
-    // Where to go.
+  // Where to go: the next target and the angle to it.
+  static void nextPose(const SessionSnapshot& s) {
+    char text[192];
     heading("Next pose");
     if (s.next_target && s.has_live_direction) {
       const Vec3& target = icosahedronTargets()[*s.next_target];
@@ -107,8 +120,10 @@ class CapturePanel final : public Panel {
       ImGui::TextColored(kWarn, "%s", s.capture_hint.c_str());
       ImGui::PopTextWrapPos();
     }
+  }
 
-    // Controls.
+  // Capture, Undo, auto-capture.
+  static void controls(const SessionSnapshot& s, AppState& state) {
     ImGui::Spacing();
     const float w = (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) * 0.5f;
     // The key in the label when it fits, else in the tooltip (a cut label says nothing).
@@ -129,8 +144,10 @@ class CapturePanel final : public Panel {
     bool automatic = state.settings.auto_capture;
     if (ImGui::Checkbox("Auto-capture at targets  [A]", &automatic))
       state.request(Action::kSetAutoCapture, {}, automatic ? 1 : 0);
+  }
 
-    // Poses.
+  // The poses by target number, with Retake, and Clear all.
+  static void poseList(const SessionSnapshot& s, AppState& state) {
     heading("Poses");
     if (s.poses.empty()) {
       ImGui::TextColored(kDim, "None yet. Hold the sensor still at the blue target.");
@@ -153,36 +170,7 @@ class CapturePanel final : public Panel {
         const int ta = s.poses[a].observation.target, tb = s.poses[b].observation.target;
         return (ta < 0 ? 1000 : ta) < (tb < 0 ? 1000 : tb);
       });
-      for (const std::size_t i : order) {
-        const PoseReport& p = s.poses[i];
-        ImGui::TableNextRow();
-        ImGui::TableNextColumn();
-        if (p.observation.target >= 0)
-          ImGui::Text("%d", p.observation.target + 1);
-        else
-          ImGui::TextColored(kDim, "free");
-        ImGui::TableNextColumn();
-        if (std::isfinite(p.target_angle_deg))
-          ImGui::Text("%.1f\xc2\xb0", p.target_angle_deg);
-        else
-          ImGui::TextColored(kDim, "\xe2\x80\x94");
-        ImGui::TableNextColumn();
-        if (std::isfinite(p.residual_mg))
-          ImGui::TextColored(p.outlier ? kBad : ImVec4(0.9f, 0.91f, 0.94f, 1), "%+.1f mg%s",
-                             p.residual_mg, p.outlier ? " !" : "");
-        else
-          ImGui::TextColored(kDim, "\xe2\x80\x94");
-        if (p.outlier && ImGui::IsItemHovered())
-          ImGui::SetTooltip("Outlier: the other poses predict it %.1f mg off. Retake it.",
-                            p.loo_residual_mg);
-        ImGui::TableNextColumn();
-        if (p.observation.target >= 0) {
-          ImGui::PushID(static_cast<int>(i));
-          if (ImGui::SmallButton("Retake"))
-            state.request(Action::kRetake, {}, p.observation.target);
-          ImGui::PopID();
-        }
-      }
+      for (const std::size_t i : order) poseRow(s.poses[i], i, state);
       ImGui::EndTable();
     }
     if (ImGui::Button("Clear all poses")) ImGui::OpenPopup("clear?");
@@ -195,6 +183,36 @@ class CapturePanel final : public Panel {
       ImGui::SameLine();
       if (ImGui::Button("Keep")) ImGui::CloseCurrentPopup();
       ImGui::EndPopup();
+    }
+  }
+
+  // One row of the pose list: target, angle off it, residual (an outlier in red), Retake.
+  static void poseRow(const PoseReport& p, std::size_t i, AppState& state) {
+    ImGui::TableNextRow();
+    ImGui::TableNextColumn();
+    if (p.observation.target >= 0)
+      ImGui::Text("%d", p.observation.target + 1);
+    else
+      ImGui::TextColored(kDim, "free");
+    ImGui::TableNextColumn();
+    if (std::isfinite(p.target_angle_deg))
+      ImGui::Text("%.1f\xc2\xb0", p.target_angle_deg);
+    else
+      ImGui::TextColored(kDim, "\xe2\x80\x94");
+    ImGui::TableNextColumn();
+    if (std::isfinite(p.residual_mg))
+      ImGui::TextColored(p.outlier ? kBad : ImVec4(0.9f, 0.91f, 0.94f, 1), "%+.1f mg%s",
+                         p.residual_mg, p.outlier ? " !" : "");
+    else
+      ImGui::TextColored(kDim, "\xe2\x80\x94");
+    if (p.outlier && ImGui::IsItemHovered())
+      ImGui::SetTooltip("Outlier: the other poses predict it %.1f mg off. Retake it.",
+                        p.loo_residual_mg);
+    ImGui::TableNextColumn();
+    if (p.observation.target >= 0) {
+      ImGui::PushID(static_cast<int>(i));
+      if (ImGui::SmallButton("Retake")) state.request(Action::kRetake, {}, p.observation.target);
+      ImGui::PopID();
     }
   }
 };

@@ -32,9 +32,16 @@ class DevicePanel final : public Panel {
 
  private:
   void contents(AppState& state) {
-    const DeviceStatusView& d = state.device;
     const float value_x = 96.0f * state.scale;
-    // Source chooser.
+    sourceChooser(state, value_x);
+    connectButtons(state);
+    if (!status(state, value_x)) return;
+    recordToFile(state);
+  }
+
+  // The sources that can be opened now, and what the chosen one says of itself.
+  void sourceChooser(AppState& state, float value_x) {
+    const DeviceStatusView& d = state.device;
     if (selected_.empty()) selected_ = d.spec.empty() ? state.settings.last_source : d.spec;
     std::string preview = selected_;
     for (const SourceChoice& c : state.sources)
@@ -76,6 +83,11 @@ class DevicePanel final : public Panel {
                             chosen->recording_path.c_str());
       }
     }
+  }
+
+  // A typed spec, Connect / Disconnect / Switch, and the simulator's demo tour.
+  void connectButtons(AppState& state) {
+    const DeviceStatusView& d = state.device;
     ImGui::SetNextItemWidth(-1);
     const bool enter = ImGui::InputTextWithHint(
         "##spec", "or a spec: replay:FILE.csv, serial:/dev/ttyACM0", spec_text_, sizeof spec_text_,
@@ -106,7 +118,12 @@ class DevicePanel final : public Panel {
                                     ? "Stop the tour and turn the simulated sensor yourself"
                                     : "The simulated sensor tours the 12 targets by itself");
     }
+  }
 
+  // Why the last Connect failed, the status, and the connected device's figures; false when
+  // nothing is connected.
+  static bool status(AppState& state, float value_x) {
+    const DeviceStatusView& d = state.device;
     if (!state.connect_error.empty()) {
       ImGui::PushTextWrapPos(0);
       ImGui::TextColored(kBad, "%s", state.connect_error.c_str());
@@ -121,7 +138,7 @@ class DevicePanel final : public Panel {
       ImGui::TextColored(kWarn, "%s", d.message.c_str());
       ImGui::PopTextWrapPos();
     }
-    if (!d.connected) return;
+    if (!d.connected) return false;
     char text[128];
     labelValue("Device", d.name.c_str(), value_x);
     std::snprintf(text, sizeof text, "%s%s%s", d.transport.c_str(),
@@ -137,7 +154,13 @@ class DevicePanel final : public Panel {
                   static_cast<unsigned long long>(d.malformed));
     labelValue("Losses", text, value_x, d.dropped + d.malformed > 0 ? kWarn : kGood);
 
-    // Record to file.
+    return true;
+  }
+
+  // Record to file.
+  void recordToFile(AppState& state) {
+    const DeviceStatusView& d = state.device;
+    char text[128];
     if (state.demo_tour) return;
     ImGui::Spacing();
     if (record_path_[0] == '\0')

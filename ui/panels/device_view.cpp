@@ -19,6 +19,8 @@ namespace icocal::ui {
 namespace {
 
 constexpr double kBodySpacing = 1.35;  ///< live body at −x, ghost at +x (world units)
+constexpr ImU32 kAxisColours[3] = {IM_COL32(240, 100, 100, 255), IM_COL32(110, 220, 115, 255),
+                                   IM_COL32(110, 150, 255, 255)};
 
 class DeviceView final : public Panel {
  public:
@@ -48,6 +50,62 @@ class DeviceView final : public Panel {
                                          ? std::optional<Vec3>(s.live_direction)
                                          : std::nullopt;
     const std::optional<int> next = s.next_target;
+    const DeviceScene scene = deviceScene(live, next);
+    const ImVec2 fb = ImGui::GetIO().DisplayFramebufferScale;
+    const RenderedImage image = renderer_.renderDevice(scene, static_cast<int>(size.x * fb.x),
+                                                       static_cast<int>(size.y * fb.y));
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const ImVec2 end(origin.x + size.x, origin.y + size.y);
+    state.view_blits.push_back(
+        {image.framebuffer, image.width, image.height, Rect{origin.x, origin.y, size.x, size.y}});
+    // The simulated sensor is held by the user: dragging the picture turns it (an arcball
+    // centred on the live body), as a hand turns a real one.
+    const bool holdable = state.hand.held || state.hand.touring;
+    ImGui::InvisibleButton("##device_drag", size);
+    probeItem(state.probes, "device_drag");
+    state.hand.drag_begin = false;
+    state.hand.drag_active = false;
+    const glm::mat4 vp = scene.viewProjection(size.x / size.y);
+    if (holdable) readDrag(scene, vp, origin, size, next.has_value(), state);
+    dl->PushClipRect(origin, end, true);
+
+    drawCaptions(scene, vp, origin, size, next, sc);
+    if (!live)
+      dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(),
+                  ImVec2(origin.x + 12 * sc, origin.y + 12 * sc), IM_COL32(160, 165, 175, 255),
+                  stale.empty() ? "Connect a sensor to see it here" : stale.c_str(), nullptr,
+                  size.x - 24 * sc);  // wrapped: a cut sentence says nothing
+    if (holdable && live)
+      dl->AddText(ImVec2(origin.x + 8 * sc, origin.y + 6 * sc), IM_COL32(160, 165, 175, 255),
+                  state.hand.touring
+                      ? "demo tour: drag the sensor to take it over"
+                      : "drag the sensor to turn it \xc2\xb7 arrows, PgUp/PgDn: 1\xc2\xb0");
+    dl->PopClipRect();
+
+    // Tilt angles against the target's.
+    ImGui::SameLine();
+    ImGui::BeginGroup();
+    ImGui::PushFont(headingFont());
+    ImGui::TextUnformatted("Tilt to gravity");
+    ImGui::PopFont();
+    tiltTable(live, next, table_w);
+    if (live && next) {
+      const double angle = angleBetweenDeg(*live, icosahedronTargets()[*next]);
+      ImGui::TextColored(angle <= s.tolerance_deg ? kGood : kDim, "%.1f\xc2\xb0 to target %d",
+                         angle, *next + 1);
+      ImGui::PushTextWrapPos(0);
+      ImGui::TextColored(kDim, "%s",
+                         state.hand.held
+                             ? "Drag the sensor (or use the arrow keys) until it matches the blue "
+                               "ghost, then let go: it is held still."
+                             : "Turn the sensor until it matches the blue ghost, then hold still.");
+      ImGui::PopTextWrapPos();
+    }
+    ImGui::EndGroup();
+  }
+
+  // The live body (at −x when there is a target) and the target's ghost (at +x).
+  static DeviceScene deviceScene(const std::optional<Vec3>& live, const std::optional<int>& next) {
     DeviceScene scene;
     if (live) {
       BodyInstance b;
@@ -63,53 +121,44 @@ class DeviceView final : public Panel {
       g.alpha = 0.38f;
       scene.bodies.push_back(g);
     }
-    const ImVec2 fb = ImGui::GetIO().DisplayFramebufferScale;
-    const RenderedImage image = renderer_.renderDevice(scene, static_cast<int>(size.x * fb.x),
-                                                       static_cast<int>(size.y * fb.y));
+    return scene;
+  }
+
+  // The simulated sensor is held by the user: dragging the picture turns it (an arcball
+  // centred on the live body), as a hand turns a real one. The drag goes to state.hand.
+  static void readDrag(const DeviceScene& scene, const glm::mat4& vp, ImVec2 origin, ImVec2 size,
+                       bool has_target, AppState& state) {
+    HandInput& hand = state.hand;
+    const Vec3 live_at(has_target ? -kBodySpacing : 0.0, 0, 0);
+    const ScreenPoint c = projectPoint(vp, live_at, size.x, size.y);
+    hand.centre = {origin.x + c.x, origin.y + c.y};
+    hand.radius = 0.42 * std::min<double>(size.y, has_target ? size.x * 0.5 : size.x);
+    hand.world_to_camera = lookAtRotation(Vec3(scene.eye.x, scene.eye.y, scene.eye.z),
+                                          Vec3(scene.look_at.x, scene.look_at.y, scene.look_at.z));
+    const ImVec2 mouse = ImGui::GetIO().MousePos;
+    hand.now = {mouse.x, mouse.y};
+    if (ImGui::IsItemActivated()) {
+      hand.drag_begin = true;
+      const ImVec2 pressed = ImGui::GetIO().MouseClickedPos[0];  // exact, even if moved since
+      hand.press = {pressed.x, pressed.y};
+    }
+    hand.drag_active = ImGui::IsItemActive();
+    if (hand.drag_active) state.animating = true;
+    if (ImGui::IsItemHovered() || hand.drag_active) ImGui::SetMouseCursor(ImGuiMouseCursor_Hand);
+  }
+
+  static void drawCaptions(const DeviceScene& scene, const glm::mat4& vp, ImVec2 origin,
+                           ImVec2 size, const std::optional<int>& next, float sc) {
     ImDrawList* dl = ImGui::GetWindowDrawList();
     const ImVec2 end(origin.x + size.x, origin.y + size.y);
-    state.view_blits.push_back(
-        {image.framebuffer, image.width, image.height, Rect{origin.x, origin.y, size.x, size.y}});
-    // The simulated sensor is held by the user: dragging the picture turns it (an arcball
-    // centred on the live body), as a hand turns a real one.
-    const bool holdable = state.hand.held || state.hand.touring;
-    ImGui::InvisibleButton("##device_drag", size);
-    probeItem(state.probes, "device_drag");
-    HandInput& hand = state.hand;
-    hand.drag_begin = false;
-    hand.drag_active = false;
-    const glm::mat4 vp = scene.viewProjection(size.x / size.y);
-    if (holdable) {
-      const Vec3 live_at(next ? -kBodySpacing : 0.0, 0, 0);
-      const ScreenPoint c = projectPoint(vp, live_at, size.x, size.y);
-      hand.centre = {origin.x + c.x, origin.y + c.y};
-      hand.radius = 0.42 * std::min<double>(size.y, next ? size.x * 0.5 : size.x);
-      hand.world_to_camera =
-          lookAtRotation(Vec3(scene.eye.x, scene.eye.y, scene.eye.z),
-                         Vec3(scene.look_at.x, scene.look_at.y, scene.look_at.z));
-      const ImVec2 mouse = ImGui::GetIO().MousePos;
-      hand.now = {mouse.x, mouse.y};
-      if (ImGui::IsItemActivated()) {
-        hand.drag_begin = true;
-        const ImVec2 pressed = ImGui::GetIO().MouseClickedPos[0];  // exact, even if moved since
-        hand.press = {pressed.x, pressed.y};
-      }
-      hand.drag_active = ImGui::IsItemActive();
-      if (hand.drag_active) state.animating = true;
-      if (ImGui::IsItemHovered() || hand.drag_active) ImGui::SetMouseCursor(ImGuiMouseCursor_Hand);
-    }
-    dl->PushClipRect(origin, end, true);
-
     // Captions under each body, and the axis letters at the axis tips.
     const char* names[3] = {"X", "Y", "Z"};
-    const ImU32 axis_colours[3] = {IM_COL32(240, 100, 100, 255), IM_COL32(110, 220, 115, 255),
-                                   IM_COL32(110, 150, 255, 255)};
     for (std::size_t b = 0; b < scene.bodies.size(); ++b) {
       const BodyInstance& body = scene.bodies[b];
       for (int a = 0; a < 3; ++a) {
         const Vec3 tip = body.position + body.body_to_world.col(a) * (kBodyAxisLength + 0.15);
         const ScreenPoint p = projectPoint(vp, tip, size.x, size.y);
-        dl->AddText(ImVec2(origin.x + p.x - 4 * sc, origin.y + p.y - 8 * sc), axis_colours[a],
+        dl->AddText(ImVec2(origin.x + p.x - 4 * sc, origin.y + p.y - 8 * sc), kAxisColours[a],
                     names[a]);
       }
       const ScreenPoint c = projectPoint(vp, body.position + Vec3(0, 0, -1.25), size.x, size.y);
@@ -123,24 +172,11 @@ class DeviceView final : public Panel {
                   body.alpha < 1.0f ? IM_COL32(120, 200, 255, 255) : IM_COL32(220, 224, 232, 255),
                   caption);
     }
-    if (!live)
-      dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(),
-                  ImVec2(origin.x + 12 * sc, origin.y + 12 * sc), IM_COL32(160, 165, 175, 255),
-                  stale.empty() ? "Connect a sensor to see it here" : stale.c_str(), nullptr,
-                  size.x - 24 * sc);  // wrapped: a cut sentence says nothing
-    if (holdable && live)
-      dl->AddText(ImVec2(origin.x + 8 * sc, origin.y + 6 * sc), IM_COL32(160, 165, 175, 255),
-                  hand.touring
-                      ? "demo tour: drag the sensor to take it over"
-                      : "drag the sensor to turn it \xc2\xb7 arrows, PgUp/PgDn: 1\xc2\xb0");
-    dl->PopClipRect();
+  }
 
-    // Tilt angles against the target's.
-    ImGui::SameLine();
-    ImGui::BeginGroup();
-    ImGui::PushFont(headingFont());
-    ImGui::TextUnformatted("Tilt to gravity");
-    ImGui::PopFont();
+  // Tilt angles against the target's.
+  static void tiltTable(const std::optional<Vec3>& live, const std::optional<int>& next,
+                        float table_w) {
     const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchSame;
     if (ImGui::BeginTable("tilt", 4, flags, ImVec2(table_w, 0))) {
       ImGui::TableSetupColumn("");
@@ -155,7 +191,7 @@ class DeviceView final : public Panel {
       for (int a = 0; a < 3; ++a) {
         ImGui::TableNextRow();
         ImGui::TableNextColumn();
-        ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(axis_colours[a]), "%s", rows[a]);
+        ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kAxisColours[a]), "%s", rows[a]);
         ImGui::TableNextColumn();
         if (std::isfinite(now_deg[a]))
           ImGui::Text("%.1f\xc2\xb0", now_deg[a]);
@@ -175,19 +211,6 @@ class DeviceView final : public Panel {
       }
       ImGui::EndTable();
     }
-    if (live && next) {
-      const double angle = angleBetweenDeg(*live, icosahedronTargets()[*next]);
-      ImGui::TextColored(angle <= s.tolerance_deg ? kGood : kDim, "%.1f\xc2\xb0 to target %d",
-                         angle, *next + 1);
-      ImGui::PushTextWrapPos(0);
-      ImGui::TextColored(kDim, "%s",
-                         state.hand.held
-                             ? "Drag the sensor (or use the arrow keys) until it matches the blue "
-                               "ghost, then let go: it is held still."
-                             : "Turn the sensor until it matches the blue ghost, then hold still.");
-      ImGui::PopTextWrapPos();
-    }
-    ImGui::EndGroup();
   }
 
   Renderer& renderer_;

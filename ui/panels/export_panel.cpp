@@ -43,8 +43,22 @@ class ExportPanel final : public Panel {
 
  private:
   void contents(AppState& state) {
-    const SessionSnapshot& s = state.snapshot;
-    const float sc = state.scale;
+    chooseFormat(state);
+    saveRow(state);
+    deviceWrite(state);
+    heading("Verify a calibration");
+    if (state.verify_path_revision != verify_revision_) {  // pre-filled with the file just saved
+      verify_revision_ = state.verify_path_revision;
+      std::snprintf(load_path_, sizeof load_path_, "%s", state.verify_path.c_str());
+    }
+    if (state.loaded)
+      liveCheck(state);
+    else
+      verifyLoad(state);
+  }
+
+  // The format, the report's fields, and the path that follows the format until edited.
+  void chooseFormat(AppState& state) {
     int format = static_cast<int>(format_);
     bool changed_format = ImGui::RadioButton("Calibration file", &format, 0);
     sameLineIfFits("C header");
@@ -71,6 +85,12 @@ class ExportPanel final : public Panel {
         edited_ = false;
       }
     }
+  }
+
+  // The path, Save and Browse, and what the last save did.
+  void saveRow(AppState& state) {
+    const SessionSnapshot& s = state.snapshot;
+    const float sc = state.scale;
     ImGui::SetNextItemWidth(-1);
     if (ImGui::InputText("##path", path_, sizeof path_)) edited_ = true;
     probeItem(state.probes, "export_path");
@@ -109,37 +129,36 @@ class ExportPanel final : public Panel {
       ImGui::PushTextWrapPos(0);
     }
     ImGui::PopTextWrapPos();
-    deviceWrite(state);
+  }
 
-    heading("Verify a calibration");
-    if (state.verify_path_revision != verify_revision_) {  // pre-filled with the file just saved
-      verify_revision_ = state.verify_path_revision;
-      std::snprintf(load_path_, sizeof load_path_, "%s", state.verify_path.c_str());
+  // The file to verify, pre-filled with the one just saved.
+  // The file to verify (Load, Browse) and why the last one could not be loaded.
+  void verifyLoad(AppState& state) {
+    const float buttons =
+        ImGui::CalcTextSize("Load").x + ImGui::CalcTextSize("Browse\xe2\x80\xa6").x +
+        4 * ImGui::GetStyle().FramePadding.x + 2 * ImGui::GetStyle().ItemSpacing.x + 2.0f;
+    ImGui::SetNextItemWidth(-buttons);
+    const bool enter =
+        ImGui::InputTextWithHint("##load", "file.icocal.json", load_path_, sizeof load_path_,
+                                 ImGuiInputTextFlags_EnterReturnsTrue);
+    if (ImGui::IsItemHovered() && load_path_[0]) ImGui::SetTooltip("%s", load_path_);
+    ImGui::SameLine();
+    if (ImGui::Button("Load") || enter) state.request(Action::kLoadCalibration, load_path_);
+    probeItem(state.probes, "verify_load");
+    ImGui::SameLine();
+    if (ImGui::Button("Browse\xe2\x80\xa6##load")) state.request(Action::kBrowseLoad, load_path_);
+    ImGui::PushTextWrapPos(0);
+    if (!state.load_message.empty()) {
+      ImGui::TextColored(kBad, "%s", plainError(state.load_message).c_str());
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", state.load_message.c_str());
+    } else {
+      ImGui::TextColored(kDim, "Loads a saved calibration and shows the live |a|.");
     }
-    if (!state.loaded) {
-      const float buttons =
-          ImGui::CalcTextSize("Load").x + ImGui::CalcTextSize("Browse\xe2\x80\xa6").x +
-          4 * ImGui::GetStyle().FramePadding.x + 2 * ImGui::GetStyle().ItemSpacing.x + 2.0f;
-      ImGui::SetNextItemWidth(-buttons);
-      const bool enter =
-          ImGui::InputTextWithHint("##load", "file.icocal.json", load_path_, sizeof load_path_,
-                                   ImGuiInputTextFlags_EnterReturnsTrue);
-      if (ImGui::IsItemHovered() && load_path_[0]) ImGui::SetTooltip("%s", load_path_);
-      ImGui::SameLine();
-      if (ImGui::Button("Load") || enter) state.request(Action::kLoadCalibration, load_path_);
-      probeItem(state.probes, "verify_load");
-      ImGui::SameLine();
-      if (ImGui::Button("Browse\xe2\x80\xa6##load")) state.request(Action::kBrowseLoad, load_path_);
-      ImGui::PushTextWrapPos(0);
-      if (!state.load_message.empty()) {
-        ImGui::TextColored(kBad, "%s", plainError(state.load_message).c_str());
-        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", state.load_message.c_str());
-      } else {
-        ImGui::TextColored(kDim, "Loads a saved calibration and shows the live |a|.");
-      }
-      ImGui::PopTextWrapPos();
-      return;
-    }
+    ImGui::PopTextWrapPos();
+  }
+
+  // The loaded calibration's live |a|.
+  static void liveCheck(AppState& state) {
     const LoadedCalibration& l = *state.loaded;
     ImGui::TextColored(kDim, "%s", l.file.sensor.name.c_str());
     ImGui::SameLine();

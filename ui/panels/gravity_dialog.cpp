@@ -63,6 +63,41 @@ class GravityDialog final : public Panel {
       open_ = false;
       return;
     }
+    explanationAndFields(state);
+    const Result<GravityChoice> choice = typedChoice(state.settings.gravity);
+    const Result<GravitySetting> setting =
+        choice ? gravitySettingFor(*choice) : Result<GravitySetting>(choice.error());
+    ImGui::PushTextWrapPos(0);
+    if (!error_.empty()) {
+      ImGui::TextColored(kBad, "%s", error_.c_str());
+      state.texts.emplace_back("gravity_error", error_);
+    } else if (setting) {
+      ImGui::TextColored(kDim, "Recorded as: %s", gravitySettingText(*setting).c_str());
+    } else {
+      ImGui::TextColored(kWarn, "%s", setting.error().message.c_str());
+    }
+    ImGui::PopTextWrapPos();
+    ImGui::Spacing();
+    if (ImGui::Button("Apply")) {
+      if (setting) {  // applied only when valid
+        state.settings.gravity = *choice;
+        state.say("Local gravity: " + gravitySettingText(*setting), 8.0);
+        close(state);
+      } else {
+        error_ = "Not applied: " + setting.error().message;
+      }
+    }
+    probeItem(state.probes, "gravity_apply");
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel") || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape)))
+      close(state);
+    probeItem(state.probes, "gravity_cancel");
+    ImGui::EndPopup();
+  }
+
+ private:
+  // What local gravity is for, the three ways to set it, and the fields of the one chosen.
+  void explanationAndFields(AppState& state) {
     ImGui::PushFont(headingFont());
     ImGui::TextUnformatted("Local gravity where the sensors are calibrated");
     ImGui::PopFont();
@@ -99,38 +134,8 @@ class GravityDialog final : public Panel {
     } else if (mode_ == 1) {
       field("Gravity (m/s\xc2\xb2)", "##gravity_value", value_, sizeof value_, "gravity_value");
     }
-    const Result<GravityChoice> choice = typedChoice(state.settings.gravity);
-    const Result<GravitySetting> setting =
-        choice ? gravitySettingFor(*choice) : Result<GravitySetting>(choice.error());
-    ImGui::PushTextWrapPos(0);
-    if (!error_.empty()) {
-      ImGui::TextColored(kBad, "%s", error_.c_str());
-      state.texts.emplace_back("gravity_error", error_);
-    } else if (setting) {
-      ImGui::TextColored(kDim, "Recorded as: %s", gravitySettingText(*setting).c_str());
-    } else {
-      ImGui::TextColored(kWarn, "%s", setting.error().message.c_str());
-    }
-    ImGui::PopTextWrapPos();
-    ImGui::Spacing();
-    if (ImGui::Button("Apply")) {
-      if (setting) {  // applied only when valid
-        state.settings.gravity = *choice;
-        state.say("Local gravity: " + gravitySettingText(*setting), 8.0);
-        close(state);
-      } else {
-        error_ = "Not applied: " + setting.error().message;
-      }
-    }
-    probeItem(state.probes, "gravity_apply");
-    ImGui::SameLine();
-    if (ImGui::Button("Cancel") || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape)))
-      close(state);
-    probeItem(state.probes, "gravity_cancel");
-    ImGui::EndPopup();
   }
 
- private:
   void close(AppState& state) {
     state.show_gravity = false;
     open_ = false;

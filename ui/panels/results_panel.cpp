@@ -63,21 +63,38 @@ class ResultsPanel final : public Panel {
     verdict(state);
     gravityLine(state);
     if (!s.fit) {
-      heading("Coverage");
-      ImGui::Text("Design rank %d of 9", s.rank);
-      if (!s.targets_needed.empty()) {
-        std::string list;
-        for (int t : s.targets_needed) list += (list.empty() ? "" : ", ") + std::to_string(t + 1);
-        ImGui::TextColored(kDim, "Still needed: targets %s", list.c_str());
-      }
-      if (!s.no_fit_reason.empty() && s.verdict.reasons.empty()) {
-        ImGui::PushTextWrapPos(0);
-        ImGui::TextColored(kDim, "%s", s.no_fit_reason.c_str());
-        ImGui::PopTextWrapPos();
-      }
+      coverageBeforeFit(s);
       return;
     }
-    const FitResult& f = *s.fit;
+    quality(*s.fit, s, state);
+    parameters(*s.fit, state);
+    // The chart only when it has room (not at 1280 × 800 with 12 poses): its heading alone
+    // would push the panel's content below its edge.
+    const float heading_h = headingFont()->FontSize + 3 * ImGui::GetStyle().ItemSpacing.y;
+    if (ImGui::GetContentRegionAvail().y >= heading_h + 40 * state.scale) {
+      heading("Residual per target (mg)");
+      residualChart(state);
+    }
+  }
+
+  // Before there is a fit: the design's rank and the targets still needed.
+  static void coverageBeforeFit(const SessionSnapshot& s) {
+    heading("Coverage");
+    ImGui::Text("Design rank %d of 9", s.rank);
+    if (!s.targets_needed.empty()) {
+      std::string list;
+      for (int t : s.targets_needed) list += (list.empty() ? "" : ", ") + std::to_string(t + 1);
+      ImGui::TextColored(kDim, "Still needed: targets %s", list.c_str());
+    }
+    if (!s.no_fit_reason.empty() && s.verdict.reasons.empty()) {
+      ImGui::PushTextWrapPos(0);
+      ImGui::TextColored(kDim, "%s", s.no_fit_reason.c_str());
+      ImGui::PopTextWrapPos();
+    }
+  }
+
+  // The figures of the fit, each with what it means and what a good value is.
+  static void quality(const FitResult& f, const SessionSnapshot& s, const AppState& state) {
     const float value_x = 150.0f * state.scale;
     char text[160];
     heading("Quality");
@@ -132,7 +149,10 @@ class ResultsPanel final : public Panel {
           "(1\xe2\x80\x93"
           "3 mg) is good. Precisely: the RMS of the residuals over the poses.");
     }
+  }
 
+  // S and O with their standard errors (hover), and the range of the standard errors.
+  static void parameters(const FitResult& f, const AppState& state) {
     heading("Parameters (hover for \xc2\xb1 standard error)");
     const Calibration& c = f.calibration;
     const Params& se = f.standard_errors;
@@ -169,14 +189,6 @@ class ResultsPanel final : public Panel {
     for (int k = 6; k < 9; ++k) o_min = std::min(o_min, se[k]), o_max = std::max(o_max, se[k]);
     ImGui::TextColored(kDim, "\xc2\xb1 S %.4f\xe2\x80\x93%.4f   O %.1f\xe2\x80\x93%.1f mg", s_min,
                        s_max, o_min * 1e3, o_max * 1e3);
-
-    // The chart only when it has room (not at 1280 × 800 with 12 poses): its heading alone
-    // would push the panel's content below its edge.
-    const float heading_h = headingFont()->FontSize + 3 * ImGui::GetStyle().ItemSpacing.y;
-    if (ImGui::GetContentRegionAvail().y >= heading_h + 40 * state.scale) {
-      heading("Residual per target (mg)");
-      residualChart(state);
-    }
   }
 
   void verdict(AppState& state) {

@@ -102,9 +102,24 @@ class SphereView final : public Panel {
     state.sphere_image_rect = Rect{origin.x, origin.y, size.x, size.y};
     dl->PushClipRect(origin, end, true);
 
-    // The live direction, drawn over the image every frame: the guide arc to the next target
-    // (stopping at its marker, so the number stays readable), the trail, and the ring, which
-    // encloses a target when the sensor is held there.
+    drawLive(dl, m, marker_at, project, camera, scale);
+
+    // Reset button and hint, top right.
+    dl->PopClipRect();
+    drawHint(dl, state, origin, end, scale);
+    if (camera.moved()) {
+      ImGui::SetCursorScreenPos(ImVec2(end.x - 96 * scale, origin.y + 30 * scale));
+      if (ImGui::SmallButton("Reset view")) state.request(Action::kResetView);
+    }
+  }
+
+  // The live direction, drawn over the image every frame: the guide arc to the next target
+  // (stopping at its marker, so the number stays readable), the trail, and the ring, which
+  // encloses a target when the sensor is held there.
+  template <typename Project>
+  static void drawLive(ImDrawList* dl, const SphereModel& m,
+                       const std::array<ScreenPoint, kTargetCount>& marker_at,
+                       const Project& project, const OrbitCamera& camera, float scale) {
     if (m.live && m.next_target) {
       const Vec3& target = icosahedronTargets()[*m.next_target];
       const ScreenPoint& t = marker_at[*m.next_target];
@@ -144,23 +159,20 @@ class SphereView final : public Panel {
       if (!over_marker)
         dl->AddCircleFilled(ImVec2(s.x, s.y), 2.5f * scale, colour(liveColour(), alpha));
     }
+  }
 
-    // Reset button and hint, top right.
-    dl->PopClipRect();
+  // The mouse's controls: beside the legend's title when both fit on the top line, else in the
+  // bottom right corner (at 1024 × 700 they overlapped).
+  static void drawHint(ImDrawList* dl, const AppState& state, ImVec2 origin, ImVec2 end,
+                       float scale) {
     const char* hint = "drag: orbit   wheel: zoom   R: reset";
     const ImVec2 hint_size = ImGui::CalcTextSize(hint);
-    // Beside the legend's title when both fit on the top line, else in the bottom right corner
-    // (at 1024 × 700 they overlapped).
     const float title_end =
         origin.x + 10 * scale + ImGui::CalcTextSize(state.heat.title().c_str()).x + 16 * scale;
     const bool top = end.x - hint_size.x - 10 * scale >= title_end;
     dl->AddText(ImVec2(end.x - hint_size.x - 10 * scale,
                        top ? origin.y + 8 * scale : end.y - hint_size.y - 8 * scale),
                 IM_COL32(200, 205, 215, 150), hint);
-    if (camera.moved()) {
-      ImGui::SetCursorScreenPos(ImVec2(end.x - 96 * scale, origin.y + 30 * scale));
-      if (ImGui::SmallButton("Reset view")) state.request(Action::kResetView);
-    }
   }
 
   template <typename Project>

@@ -149,6 +149,33 @@ void GpuMesh::draw() const {
   glBindVertexArray(0);
 }
 
+// The unit sphere (an icosphere of 5 subdivisions) with one heat-map value per vertex.
+void GlRenderer::uploadSphere() {
+  sphere_mesh_ = icosphere(5);
+  const TriangleMesh& m = sphere_mesh_;
+  glGenVertexArrays(1, &sphere_vao_);
+  glBindVertexArray(sphere_vao_);
+  glGenBuffers(1, &sphere_vbo_);
+  glBindBuffer(GL_ARRAY_BUFFER, sphere_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.positions.size() * sizeof(float)),
+               m.positions.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+  glGenBuffers(1, &sphere_values_vbo_);
+  glBindBuffer(GL_ARRAY_BUFFER, sphere_values_vbo_);
+  sphere_values_.assign(m.vertexCount(), 0.0f);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(sphere_values_.size() * sizeof(float)),
+               sphere_values_.data(), GL_DYNAMIC_DRAW);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
+  glGenBuffers(1, &sphere_ibo_);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, sphere_ibo_);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+               static_cast<GLsizeiptr>(m.indices.size() * sizeof(std::uint32_t)), m.indices.data(),
+               GL_STATIC_DRAW);
+  glBindVertexArray(0);
+}
+
 Result<std::unique_ptr<GlRenderer>> GlRenderer::create(const ShaderSources& sources,
                                                        const TriangleMesh& body, int samples) {
   std::unique_ptr<GlRenderer> r(new GlRenderer());
@@ -162,31 +189,7 @@ Result<std::unique_ptr<GlRenderer>> GlRenderer::create(const ShaderSources& sour
   r->sphere_program_ = std::move(*sphere);
   r->line_program_ = std::move(*line);
   r->body_program_ = std::move(*body_program);
-  r->sphere_mesh_ = icosphere(5);
-  {
-    const TriangleMesh& m = r->sphere_mesh_;
-    glGenVertexArrays(1, &r->sphere_vao_);
-    glBindVertexArray(r->sphere_vao_);
-    glGenBuffers(1, &r->sphere_vbo_);
-    glBindBuffer(GL_ARRAY_BUFFER, r->sphere_vbo_);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.positions.size() * sizeof(float)),
-                 m.positions.data(), GL_STATIC_DRAW);
-    glEnableVertexAttribArray(0);
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
-    glGenBuffers(1, &r->sphere_values_vbo_);
-    glBindBuffer(GL_ARRAY_BUFFER, r->sphere_values_vbo_);
-    r->sphere_values_.assign(m.vertexCount(), 0.0f);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(r->sphere_values_.size() * sizeof(float)),
-                 r->sphere_values_.data(), GL_DYNAMIC_DRAW);
-    glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
-    glGenBuffers(1, &r->sphere_ibo_);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->sphere_ibo_);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-                 static_cast<GLsizeiptr>(m.indices.size() * sizeof(std::uint32_t)),
-                 m.indices.data(), GL_STATIC_DRAW);
-    glBindVertexArray(0);
-  }
+  r->uploadSphere();
   r->body_.upload(body);
   r->bar_.upload(unitBox());
 

@@ -64,6 +64,7 @@ class GlRenderer final : public Renderer {
 
  private:
   GlRenderer() = default;
+  void uploadSphere();
   void drawLines(const std::vector<float>& vertices, const glm::mat4& view_projection);
 
   int samples_ = 4;
