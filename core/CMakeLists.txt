@@ -14,6 +14,8 @@ add_library(icocal_core STATIC
   model/autocal_fit.cpp
   model/gravity.cpp
   model/outliers.cpp
+  model/gyro_model.cpp
+  model/gyro_fit.cpp
   capture/simulator.cpp
   capture/stillness.cpp
   capture/free_living.cpp
@@ -21,6 +23,8 @@ add_library(icocal_core STATIC
   capture/session.cpp
   capture/journal.cpp
   capture/durable.cpp
+  capture/gyro_turns.cpp
+  capture/gyro_simulator.cpp
   files/recording.cpp
   files/calibration_file.cpp
   files/export.cpp

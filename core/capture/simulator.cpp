@@ -126,17 +126,21 @@ SimulatedTour::SimulatedTour(SimulatedSensor sensor, TourOptions options)
       rng_(options_.seed),
       noise_(sensor_, options_.rate_hz) {
   assert(options_.rate_hz > 0.0 && options_.time_scale > 0.0);
-  order_ = options_.order;
+  order_ = options_.directions.empty() ? options_.order : std::vector<int>{};
   if (order_.empty()) {
-    for (int k = 0; k < kTargetCount; ++k) order_.push_back(k);
+    const std::size_t n = options_.directions.empty() ? kTargetCount : options_.directions.size();
+    for (std::size_t k = 0; k < n; ++k) order_.push_back(int(k));
   }
-  const auto& targets = icosahedronTargets();
+  const std::vector<Vec3> targets =
+      options_.directions.empty()
+          ? std::vector<Vec3>(icosahedronTargets().begin(), icosahedronTargets().end())
+          : options_.directions;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
   poses_.push_back(orientationFor(options_.start_direction));
   Vec3 previous = options_.start_direction.normalized();
   for (int k : order_) {
-    assert(k >= 0 && k < kTargetCount);
+    assert(k >= 0 && std::size_t(k) < targets.size());
     const Vec3 x = targets[static_cast<std::size_t>(k)].normalized();
     // Miss the target by an angle up to tilt_error_deg about a random axis perpendicular to it.
     Vec3 axis = Vec3(gauss(rng_), gauss(rng_), gauss(rng_)).cross(x);
@@ -180,6 +184,12 @@ void SimulatedTour::evaluate(double t) {
     const double phase = u / move;  // 0..1
     const double eased = 0.5 * (1.0 - std::cos(std::numbers::pi * phase));
     orientation_ = poses_[seg].slerp(eased, poses_[seg + 1]);
+    // q(s) = q₀ exp(s φ): the body rate is φ ds/dt, φ the rotation vector of q₀⁻¹q₁ (shortest).
+    Eigen::Quaterniond rel = poses_[seg].inverse() * poses_[seg + 1];
+    if (rel.w() < 0.0) rel.coeffs() *= -1.0;
+    const Eigen::AngleAxisd aa(rel);
+    const double pace = 0.5 * std::numbers::pi * std::sin(std::numbers::pi * phase) / move;
+    rate_body_dps_ = aa.axis() * aa.angle() * pace * 180.0 / std::numbers::pi;
     // Hand shake: a few Hz on each axis, fading in and out with the move.
     const double envelope = std::sin(std::numbers::pi * phase);
     const double freq_hz[3] = {3.1, 4.3, 5.7};
@@ -191,6 +201,7 @@ void SimulatedTour::evaluate(double t) {
     current_hold_ = -1;
   } else {
     orientation_ = poses_[seg + 1];
+    rate_body_dps_.setZero();
     current_target_ = order_[seg];
     current_hold_ = static_cast<int>(seg);
   }

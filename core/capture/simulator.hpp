@@ -98,6 +98,10 @@ Observation simulatedPose(const SimulatedSensor& sensor, const Vec3& gravity_bod
 /// How a simulated tour is played.
 struct TourOptions {
   std::vector<int> order;                ///< target indices to visit; empty: 0, 1, …, 11
+  /// Directions to hold in place of the targets (then `order` is ignored and currentTarget()
+  /// is an index into them): e.g. all on one great circle, so that every turn is about one
+  /// body axis (the gyroscope's one-axis design).
+  std::vector<Vec3> directions;
   double rate_hz = 100.0;                ///< output data rate
   double hold_s = 3.0;                   ///< time held still at each target
   double move_s = 2.0;                   ///< time moving between holds (also from the start pose)
@@ -124,6 +128,9 @@ class SimulatedTour {
   Eigen::Quaterniond orientation() const { return orientation_; }
   /// True specific force in the body frame at the last sample (g), including hand shake.
   Vec3 gravityBody() const { return gravity_body_; }
+  /// True angular rate of the body at the last sample (°/s, body frame): the slerp between two
+  /// holds turns about one body axis at the eased pace; 0 while holding. A gyroscope reads it.
+  Vec3 rateBody() const { return rate_body_dps_; }
   /// Index of the target being held at the last sample, or kFreePose while moving.
   int currentTarget() const { return current_target_; }
   /// Whether the last sample was inside a hold.
@@ -165,6 +172,7 @@ class SimulatedTour {
   double shake_phase_[3] = {0.0, 0.0, 0.0};
   Eigen::Quaterniond orientation_ = Eigen::Quaterniond::Identity();
   Vec3 gravity_body_ = Vec3::UnitZ();
+  Vec3 rate_body_dps_ = Vec3::Zero();
   int current_target_ = kFreePose;
 };
 
