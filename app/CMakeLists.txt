@@ -14,6 +14,7 @@ add_executable(icocal
   cmd_autocal.cpp
   cmd_simulate.cpp
   verdict_options.cpp
+  gyro_output.cpp
 )
 target_link_libraries(icocal PRIVATE icocal_core CLI11::CLI11 icocal_warnings Threads::Threads)
 if(ICOCAL_BUILD_DEVICES)

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "app/commands.hpp"
+#include "app/gyro_output.hpp"
 #include "app/verdict_options.hpp"
 #include "core/capture/stillness.hpp"
 #include "core/files/calibration_file.hpp"
@@ -41,6 +42,7 @@ struct CalibrateArgs {
   std::string in_use;  ///< --cal FILE|auto: the calibration in use, checked on the same poses
   std::string prior;   ///< a free-living result or recording whose still bouts join the fit
   VerdictArgs verdict;
+  GyroArgs gyro;
 };
 
 // --cal: the calibration the device uses now, on the same still poses as the new fit, so the
@@ -205,7 +207,12 @@ int runCalibrate(const CalibrateArgs& args) {
     }
     prior = std::move(*read);
   }
+  if (const std::string bad = checkGyroOptions(args.gyro); !bad.empty()) {
+    std::fprintf(stderr, "icocal calibrate: %s\n", bad.c_str());
+    return 2;
+  }
   ReaderOptions read_options;
+  read_options.keep_gyroscope = !args.gyro.skip;
   read_options.rate_hz = args.rate_hz;
   read_options.time_unit = *time_unit;
   auto reader = RecordingReader::open(args.input, read_options);
@@ -269,8 +276,8 @@ int runCalibrate(const CalibrateArgs& args) {
   still.window_s = args.window_s;
   still.max_sd_g = args.max_sd_mg / 1000.0;
 
-  const StillWindows found =
-      findStillWindows([&](Sample& s) { return reader->next(s); }, still, units);
+  GyroOutcome gyro;
+  const StillWindows found = findWindowsWithGyro(*reader, still, units, args.gyro, gyro);
   if (reader->readError()) {
     std::fprintf(stderr, "icocal calibrate: %s\n", reader->readError()->message.c_str());
     return 1;
@@ -325,6 +332,7 @@ int runCalibrate(const CalibrateArgs& args) {
   }
 
   if (in_use) measureInUse(*in_use, found.windows);
+  if (result) fitRecordingGyro(gyro, found.windows, *result, fit_options, args.gyro);
 
   if (args.json) {
     nlohmann::json j = result ? fitResultToJson(*result) : nlohmann::json::object();
@@ -345,6 +353,7 @@ int runCalibrate(const CalibrateArgs& args) {
     j["pose_error_source"] = pose_error.source;
     if (!result) j["error"] = error;
     if (!hint.empty()) j["hint"] = hint;
+    if (gyro.present) j["gyro"] = gyroJson(gyro);
     j["windows"] = found.windows.size();
     j["rejected_samples"] = found.rejected.total() + malformed;
     j["rejected_by_cause"] = {{"malformed_rows", malformed},
@@ -384,6 +393,7 @@ int runCalibrate(const CalibrateArgs& args) {
       printVerdict(*result, verdict, *gravity);
     }
     if (in_use) printInUse(*in_use, result);
+    printGyro(gyro);
   }
   if (!result) {
     if (!args.json) std::fprintf(stderr, "icocal calibrate: cannot calibrate: %s\n", error.c_str());
@@ -451,6 +461,7 @@ void addCalibrateCommand(CLI::App& cli, Run& run) {
                   "A free-living result (icocal autocal --out) or recording of the same device: "
                   "its still bouts join the desk poses in one fit");
   addVerdictOptions(cmd, args->verdict);
+  addGyroOptions(cmd, args->gyro);
   cmd->callback([&run, args] { run = [args] { return runCalibrate(*args); }; });
 }
 
