@@ -40,6 +40,8 @@ add_library(icocal_core STATIC
   files/axivity_key.cpp
   files/autocal_run.cpp
   files/recording_base.cpp
+  files/recording_summary.cpp
+  files/design_json.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icocal_core
