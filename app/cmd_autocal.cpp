@@ -25,19 +25,12 @@ using Json = nlohmann::ordered_json;
 /// written, 2 bad options, 3 a verdict failed (nothing written for it unless --force).
 constexpr int kExitOk = 0, kExitError = 1, kExitUsage = 2, kExitVerdict = 3;
 
-struct AutocalArgs {
+// The fit's options (AutocalFlags, shared with the Python module) and the command's own.
+struct AutocalArgs : AutocalFlags {
   std::vector<std::string> inputs;
   bool json = false;
   std::string out, out_dir, summary;
   int jobs = 1;
-  std::string temperature = "auto";
-  double epoch_s = EpochOptions{}.epoch_s;
-  double max_sd_mg = EpochOptions{}.max_sd_g * 1000.0;
-  std::string model = "auto";
-  double gravity = NAN;
-  double scale = 1.0;
-  std::vector<double> zero{0.0};
-  double range_g = INFINITY;
   bool force = false;
 };
 
@@ -99,37 +92,6 @@ void printReport(const AutocalReport& r, const Json& j) {
   std::printf("\nVerdict: %s\n", r.verdict.good_enough ? "good enough" : "NOT calibrated");
   for (const std::string& why : r.verdict.reasons) std::printf("  - %s\n", why.c_str());
   std::printf("  (%.2f s)\n", r.seconds);
-}
-
-Result<AutocalRunOptions> runOptions(const AutocalArgs& a) {
-  AutocalRunOptions o;
-  const auto t = parseTemperatureMode(a.temperature);
-  if (!t) return Error{"--temperature must be auto, on or off (not '" + a.temperature + "')"};
-  o.fit.temperature = *t;
-  if (a.model == "auto") {
-    o.fit.held.reset();
-  } else if (const auto m = heldForModel(a.model)) {
-    o.fit.held = *m;
-  } else {
-    return Error{"--model must be auto, symmetric-9 or offset-scale-6 (not '" + a.model + "')"};
-  }
-  if (!(a.epoch_s >= 1 && a.epoch_s <= 600)) return Error{"--epoch must be 1 to 600 seconds"};
-  if (!(a.max_sd_mg > 0 && a.max_sd_mg <= 1000)) return Error{"--max-sd must be 0 to 1000 mg"};
-  if (!std::isnan(a.gravity))
-    if (auto ok = checkGravity(a.gravity); !ok)
-      return Error{"--gravity is local gravity in m/s² (e.g. 9.8127): " + ok.error().message};
-  if (!(a.scale > 0) || !std::isfinite(a.scale))
-    return Error{"--scale must be a positive number of input units per g"};
-  if (a.zero.size() != 1 && a.zero.size() != 3)
-    return Error{"--zero takes one value, or three (x y z)"};
-  o.epochs.epoch_s = a.epoch_s;
-  o.epochs.max_sd_g = a.max_sd_mg / 1000.0;
-  o.epochs.range_g = a.range_g;
-  o.gravity_m_s2 = a.gravity;
-  o.units.sensitivity = a.scale;
-  o.units.zero =
-      a.zero.size() == 3 ? Vec3(a.zero[0], a.zero[1], a.zero[2]) : Vec3::Constant(a.zero[0]);
-  return o;
 }
 
 /// Writes the calibration file when the verdict passed (or --force, marked failed).
@@ -348,7 +310,7 @@ int runAutocal(AutocalArgs a) {
     std::fprintf(stderr, "icocal autocal: --jobs must be at least 1\n");
     return kExitUsage;
   }
-  auto o = runOptions(a);
+  auto o = autocalRunOptions(a);
   if (!o) {
     std::fprintf(stderr, "icocal autocal: %s\n", o.error().message.c_str());
     return kExitUsage;

@@ -42,6 +42,7 @@ add_library(icocal_core STATIC
   files/recording_base.cpp
   files/recording_summary.cpp
   files/design_json.cpp
+  files/calibrate_run.cpp
 )
 target_include_directories(icocal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icocal_core

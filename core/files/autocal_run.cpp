@@ -211,16 +211,52 @@ void judgeAutocalibration(AutocalReport& report, const AutocalRunOptions& option
   }
 }
 
+Result<AutocalRunOptions> autocalRunOptions(const AutocalFlags& a) {
+  AutocalRunOptions o;
+  const auto t = parseTemperatureMode(a.temperature);
+  if (!t) return Error{"--temperature must be auto, on or off (not '" + a.temperature + "')"};
+  o.fit.temperature = *t;
+  if (a.model == "auto") {
+    o.fit.held.reset();
+  } else if (const auto m = heldForModel(a.model)) {
+    o.fit.held = *m;
+  } else {
+    return Error{"--model must be auto, symmetric-9 or offset-scale-6 (not '" + a.model + "')"};
+  }
+  if (!(a.epoch_s >= 1 && a.epoch_s <= 600)) return Error{"--epoch must be 1 to 600 seconds"};
+  if (!(a.max_sd_mg > 0 && a.max_sd_mg <= 1000)) return Error{"--max-sd must be 0 to 1000 mg"};
+  if (!std::isnan(a.gravity))
+    if (auto ok = checkGravity(a.gravity); !ok)
+      return Error{"--gravity is local gravity in m/s² (e.g. 9.8127): " + ok.error().message};
+  if (!(a.scale > 0) || !std::isfinite(a.scale))
+    return Error{"--scale must be a positive number of input units per g"};
+  if (a.zero.size() != 1 && a.zero.size() != 3)
+    return Error{"--zero takes one value, or three (x y z)"};
+  o.epochs.epoch_s = a.epoch_s;
+  o.epochs.max_sd_g = a.max_sd_mg / 1000.0;
+  o.epochs.range_g = a.range_g;
+  o.gravity_m_s2 = a.gravity;
+  o.units.sensitivity = a.scale;
+  o.units.zero =
+      a.zero.size() == 3 ? Vec3(a.zero[0], a.zero[1], a.zero[2]) : Vec3::Constant(a.zero[0]);
+  return o;
+}
+
 Result<AutocalReport> autocalibrateRecording(const std::string& path,
                                              const AutocalRunOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  AutocalReport report;
-  report.input = path;
-  report.epoch_s = options.epochs.epoch_s;
   // Every format through openFormatReader (RecordingReader wraps it): the first bytes decide.
   auto reader = RecordingReader::open(path);
   if (!reader) return reader.error();
-  const RecordingInfo& info = reader->info();
+  return autocalibrateRecording(*reader, options);
+}
+
+Result<AutocalReport> autocalibrateRecording(RecordingReader& reader,
+                                             const AutocalRunOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  AutocalReport report;
+  report.input = reader.path();
+  report.epoch_s = options.epochs.epoch_s;
+  const RecordingInfo& info = reader.info();
   report.format = std::string(toString(info.format));
   report.device = info.device;
   report.serial = info.serial;
@@ -233,8 +269,8 @@ Result<AutocalReport> autocalibrateRecording(const std::string& path,
   const bool to_g = !info.axes_in_g && !(u.sensitivity == 1.0 && u.zero.isZero());
   std::vector<Sample> block;
   std::uint64_t blocks = 0;
-  const std::uint64_t total = reader->totalBytes();
-  while (reader->nextBlock(block)) {
+  const std::uint64_t total = reader.totalBytes();
+  while (reader.nextBlock(block)) {
     for (Sample& s : block) {
       if (to_g) {
         const Vec3 g = u.toG(s);
@@ -243,12 +279,12 @@ Result<AutocalReport> autocalibrateRecording(const std::string& path,
       finder.add(s);
     }
     if ((++blocks & 0x3FF) == 0 && options.progress && total > 0 &&
-        !options.progress(0.9 * static_cast<double>(reader->bytesRead()) /
+        !options.progress(0.9 * static_cast<double>(reader.bytesRead()) /
                           static_cast<double>(total)))
       return Error{"cancelled"};
   }
-  if (reader->readError()) return *reader->readError();
-  if (reader->csv()) report.malformed_rows = reader->malformedCount();
+  if (reader.readError()) return *reader.readError();
+  if (reader.csv()) report.malformed_rows = reader.malformedCount();
   finder.finish();
   report.counts = finder.counts();
   report.rate_hz = finder.rateHz();

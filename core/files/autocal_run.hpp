@@ -14,6 +14,7 @@
 
 #include "core/capture/epoch_finder.hpp"
 #include "core/files/calibration_file.hpp"
+#include "core/files/recording.hpp"
 #include "core/model/autocal_fit.hpp"
 #include "core/model/gravity.hpp"  // kStandardGravity
 #include "core/model/result.hpp"
@@ -38,6 +39,22 @@ struct AutocalRunOptions {
   /// Called with the fraction of the file read (0..1, the fit's share last); false cancels.
   std::function<bool(double)> progress;
 };
+
+/// The options of `icocal autocal` as its flags give them (and icocal.autocal's keywords):
+/// --temperature, --epoch, --max-sd, --model, --gravity, --scale, --zero, --range.
+struct AutocalFlags {
+  std::string temperature = "auto";
+  double epoch_s = EpochOptions{}.epoch_s;
+  double max_sd_mg = EpochOptions{}.max_sd_g * 1000.0;
+  std::string model = "auto";
+  double gravity = NAN;
+  double scale = 1.0;
+  std::vector<double> zero{0.0};
+  double range_g = INFINITY;
+};
+
+/// Checks the flags and turns them into run options; an error names the flag and what it takes.
+Result<AutocalRunOptions> autocalRunOptions(const AutocalFlags& flags);
 
 /// The verdict, as in the desk verdict (issue 10): good enough or not, and why.
 struct AutocalVerdict {
@@ -71,6 +88,10 @@ struct AutocalReport {
 /// Reads and autocalibrates one recording. Errors only for a file that cannot be read (the
 /// message names it); everything else, including a failed fit, is a report with a verdict.
 Result<AutocalReport> autocalibrateRecording(const std::string& path,
+                                             const AutocalRunOptions& options);
+/// The same on a recording already open (its path() is the report's input), e.g. one whose
+/// samples come from memory (the Python module's arrays).
+Result<AutocalReport> autocalibrateRecording(RecordingReader& reader,
                                              const AutocalRunOptions& options);
 
 /// Fits, judges and tops up still epochs already found (the library's core; `fit` learns
