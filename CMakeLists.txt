@@ -20,6 +20,7 @@ icocal_option(ICOCAL_BUILD_GUI "The desktop app (GLFW, ImGui, OpenGL)" ON)
 icocal_option(ICOCAL_BUILD_DEVICES "HID, USB and serial sources" ON)
 icocal_option(ICOCAL_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 icocal_option(ICOCAL_FUZZ "libFuzzer targets (needs clang)" OFF)
+icocal_option(ICOCAL_BUILD_PYTHON "The Python module `import icocal` (pybind11)" ON)
 
 add_library(icocal_warnings INTERFACE)
 target_compile_options(icocal_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -83,4 +84,10 @@ endif()
 if(ICOCAL_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+# After enable_testing(): its pytest files are ctest tests. Not in the sanitizer and fuzzing
+# builds: an instrumented module in Debian's uninstrumented interpreter is a configuration of
+# its own (docs/python.md); the engine it calls is the core those builds test.
+if(ICOCAL_BUILD_PYTHON AND NOT ICOCAL_FUZZ AND NOT ICOCAL_SANITIZE)
+  add_subdirectory(python)
 endif()
