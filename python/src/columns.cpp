@@ -1,8 +1,31 @@
 #include "python/src/columns.hpp"
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <vector>
 
 namespace icocal::python {
+
+void* remapBytes(void* old, std::size_t old_bytes, std::size_t new_bytes) {
+  void* p = old ? ::mremap(old, old_bytes, new_bytes, MREMAP_MAYMOVE)
+                : ::mmap(nullptr, new_bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS,
+                         -1, 0);
+  if (p == MAP_FAILED) throw std::bad_alloc();
+  ::madvise(p, new_bytes, MADV_HUGEPAGE);  // where the kernel offers it; harmless otherwise
+  return p;
+}
+
+std::size_t trimmedBytes(void* data, std::size_t bytes, std::size_t used) {
+  const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  const std::size_t keep = used ? (used + page - 1) / page * page : page;
+  if (keep < bytes) ::munmap(static_cast<char*>(data) + keep, bytes - keep);
+  return keep < bytes ? keep : bytes;
+}
+
+void unmapBytes(void* data, std::size_t bytes) {
+  if (data) ::munmap(data, bytes);
+}
 
 Result<RecordingSummary> readColumns(RecordingReader& reader, RecordingColumns& out,
                                      const ReadProgress& progress) {

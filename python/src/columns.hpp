@@ -1,10 +1,10 @@
 // A recording read into columns: t (s), x, y, z (g), temperature (°C, NaN unknown), flags, each
-// a malloc'd buffer handed to NumPy without a copy. Growth by realloc, which for buffers of this
-// size moves pages (mremap) rather than copying them, so the peak is the arrays themselves.
+// a mapping handed to NumPy without a copy, so the peak is the arrays themselves.
 #pragma once
 
 #include <cstdint>
 #include <cstdlib>
+#include <utility>
 #include <functional>
 #include <new>
 #include <string>
@@ -14,42 +14,51 @@
 
 namespace icocal::python {
 
-/// One growable column. Owns its buffer until release().
+/// The mapping helpers of Column: a new or grown mapping (nullptr/0 for new; throws
+/// std::bad_alloc), its tail beyond `used` bytes unmapped (returns the new length), and unmap.
+void* remapBytes(void* old, std::size_t old_bytes, std::size_t new_bytes);
+std::size_t trimmedBytes(void* data, std::size_t bytes, std::size_t used);
+void unmapBytes(void* data, std::size_t bytes);
+
+/// One growable column in its own anonymous mapping, asked for transparent huge pages: a 7-day
+/// file's 2.3 GB of columns are faulted in 2 MB at a time, not 4 kB (page faults were two thirds
+/// of the read's time). Grows by mremap (pages move, nothing is copied); untouched capacity is
+/// never resident. Owns its mapping until release().
 template <class T>
 class Column {
  public:
   Column() = default;
   Column(const Column&) = delete;
   Column& operator=(const Column&) = delete;
-  ~Column() { std::free(data_); }
+  ~Column() { unmapBytes(data_, capacity_ * sizeof(T)); }
 
   /// Room for `n` more values; throws std::bad_alloc when there is no memory.
   T* extend(std::size_t n) {
-    if (size_ + n > capacity_) {
-      std::size_t cap = capacity_ ? capacity_ : std::size_t{1} << 16;
-      while (cap < size_ + n) cap *= 2;
-      void* p = std::realloc(data_, cap * sizeof(T));
-      if (!p) throw std::bad_alloc();
-      data_ = static_cast<T*>(p);
-      capacity_ = cap;
-    }
+    if (size_ + n > capacity_) grow(size_ + n);
     T* out = data_ + size_;
     size_ += n;
     return out;
   }
   std::size_t size() const { return size_; }
   T* data() { return data_; }
-  /// Gives the buffer (trimmed to size) to the caller, who frees it with std::free.
-  T* release() {
-    if (size_ && size_ < capacity_)
-      if (void* p = std::realloc(data_, size_ * sizeof(T))) data_ = static_cast<T*>(p);
+  /// Gives the mapping (trimmed to the pages in use) to the caller: its start and length in
+  /// bytes, to unmapBytes when done. An empty column gives a small mapping all the same.
+  std::pair<T*, std::size_t> release() {
+    if (!data_) grow(1);
+    const std::size_t bytes = trimmedBytes(data_, capacity_ * sizeof(T), size_ * sizeof(T));
     T* out = data_;
     data_ = nullptr;
     size_ = capacity_ = 0;
-    return out;
+    return {out, bytes};
   }
 
  private:
+  void grow(std::size_t needed) {
+    std::size_t cap = capacity_ ? capacity_ : (std::size_t{4} << 20) / sizeof(T);
+    while (cap < needed) cap *= 2;
+    data_ = static_cast<T*>(remapBytes(data_, capacity_ * sizeof(T), cap * sizeof(T)));
+    capacity_ = cap;
+  }
   T* data_ = nullptr;
   std::size_t size_ = 0, capacity_ = 0;
 };

@@ -14,11 +14,21 @@
 namespace icocal::python {
 namespace {
 
+// A column's mapping, owned by the NumPy array made from it.
+struct Mapping {
+  void* data;
+  std::size_t bytes;
+};
+
 template <class T>
 py::array_t<T> ownedArray(Column<T>& column) {
   const std::size_t n = column.size();
-  T* data = column.release();
-  py::capsule owner(data, [](void* p) { std::free(p); });
+  const auto [data, bytes] = column.release();
+  py::capsule owner(new Mapping{data, bytes}, [](void* p) {
+    auto* m = static_cast<Mapping*>(p);
+    unmapBytes(m->data, m->bytes);
+    delete m;
+  });
   return py::array_t<T>({static_cast<py::ssize_t>(n)}, {static_cast<py::ssize_t>(sizeof(T))},
                         data, owner);
 }
