@@ -91,3 +91,8 @@ endif()
 if(ICOCAL_BUILD_PYTHON AND NOT ICOCAL_FUZZ AND NOT ICOCAL_SANITIZE)
   add_subdirectory(python)
 endif()
+# Man pages and the Debian package (`--target package`), after everything it installs; from
+# the release build only (the package is what users install).
+if(NOT ICOCAL_FUZZ AND NOT ICOCAL_SANITIZE)
+  add_subdirectory(packaging)
+endif()

@@ -65,3 +65,7 @@ if(ICOCAL_BUILD_TESTS)
                          TIMEOUT 300)
   endforeach()
 endif()
+
+# For the Debian package's Depends (packaging/): the interpreter the module is built for.
+set(ICOCAL_PYTHON_MAJOR ${Python3_VERSION_MAJOR} PARENT_SCOPE)
+set(ICOCAL_PYTHON_MINOR ${Python3_VERSION_MINOR} PARENT_SCOPE)
