@@ -158,6 +158,8 @@ int runCalibrate(const CalibrateArgs& args) {
   }
   if (!args.out.empty()) {
     auto file = calibrateRunCalibrationFile(run);
+    if (file)
+      if (auto st = attachGyro(*file, gyro); !st) file = st.error();
     if (!file) {
       std::fprintf(stderr, "icocal calibrate: %s\n", file.error().message.c_str());
       return 1;

@@ -96,6 +96,7 @@ int runInfo(const std::string& path) {
       "Error of |a| − 1 g: %.2f mg before, %.2f mg after (mean absolute); worst pose "
       "%.2f mg\n",
       fit.error_before_mg, fit.error_after_mg, worst_mg);
+  if (f.gyro) std::printf("%s", gyroBlockText(*f.gyro).c_str());
   for (const std::string& w : fit.warnings) std::printf("warning: %s\n", w.c_str());
   return 0;
 }

@@ -61,6 +61,14 @@ void fitRecordingGyro(GyroOutcome& gyro, const std::vector<Observation>& windows
   gyro.fit = fitGyroscope(gyro.track.stills, g, gyro.track.turns, options);
 }
 
+Status attachGyro(CalibrationFile& file, const GyroOutcome& gyro) {
+  if (!gyro.present || !gyro.fit || !*gyro.fit) return Ok{};
+  auto block = makeGyroBlock(gyro.fit->value(), gyro.units);
+  if (!block) return block.error();
+  file.gyro = std::move(*block);
+  return Ok{};
+}
+
 namespace {
 
 std::string unitsNote(const GyroUnits& u) {

@@ -12,6 +12,7 @@
 
 #include "core/capture/gyro_turns.hpp"
 #include "core/capture/stillness.hpp"
+#include "core/files/calibration_file.hpp"
 #include "core/files/recording.hpp"
 #include "core/model/fit.hpp"
 #include "core/model/gyro_fit.hpp"
@@ -48,6 +49,9 @@ StillWindows findWindowsWithGyro(RecordingReader& reader, const StillnessOptions
 void fitRecordingGyro(GyroOutcome& gyro, const std::vector<Observation>& windows,
                       const FitResult& accel, const FitOptions& accel_options,
                       const GyroArgs& args);
+
+/// Puts the gyro block into a calibration file about to be written (when the gyro was fitted).
+Status attachGyro(CalibrationFile& file, const GyroOutcome& gyro);
 
 /// The gyro block, as text (nothing when there is no gyroscope).
 void printGyro(const GyroOutcome& gyro);

@@ -27,6 +27,7 @@ add_library(icocal_core STATIC
   capture/gyro_simulator.cpp
   files/recording.cpp
   files/calibration_file.cpp
+  files/gyro_block.cpp
   files/export.cpp
   files/report.cpp
   files/report_figures.cpp

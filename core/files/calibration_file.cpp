@@ -405,6 +405,11 @@ CalibrationFile fromJsonOrThrow(const Json& doc) {
   for (std::size_t i = 0; i < reasons.size(); ++i)
     f.failed_reasons.push_back(text(reasons[i], index("failed_reasons", i)));
 
+  if (const auto it = doc.find("gyro"); it != doc.end() && !it->is_null()) {
+    auto gyro = gyroBlockFromJson(*it);
+    if (!gyro) throw FieldError{"gyro", "is not a valid gyro block: " + gyro.error().message};
+    f.gyro = std::move(*gyro);
+  }
   for (std::size_t i = 0; i < f.observations.size(); ++i) {
     const double r =
         f.calibratedFromG(f.observations[i].mean, f.observations[i].temperature).norm() - 1.0;
@@ -520,6 +525,7 @@ nlohmann::ordered_json calibrationFileToJson(const CalibrationFile& f) {
     doc["failed"] = true;
     doc["failed_reasons"] = f.failed_reasons;
   }
+  if (f.gyro) doc["gyro"] = gyroBlockToJson(*f.gyro);
   return doc;
 }
 

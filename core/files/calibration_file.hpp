@@ -16,6 +16,7 @@
 
 #include "core/capture/sample.hpp"
 #include "core/capture/sensor.hpp"
+#include "core/files/gyro_block.hpp"
 #include "core/model/fit.hpp"
 #include "core/model/gravity.hpp"
 #include "core/model/observation.hpp"
@@ -75,6 +76,8 @@ struct CalibrationFile {
   /// False for a file without the "gravity" key (written before the key existed, or by another
   /// tool): gravity then is the default (standard g, not set) and was never recorded.
   bool gravity_recorded = true;
+  /// The gyroscope's calibration (key "gyro"), when the sensor has one and it was calibrated.
+  std::optional<GyroBlock> gyro;
 
   /// The calibration A = S (V + O).
   const Calibration& calibration() const { return fit.calibration; }

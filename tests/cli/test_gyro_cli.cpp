@@ -81,6 +81,20 @@ TEST_F(GyroCli, CalibratePrintsAndWritesTheGyroBlock) {
   EXPECT_NE(text.out.find("RMS turn error"), std::string::npos);
   EXPECT_NE(text.out.find("°/s"), std::string::npos);
 
+  // The calibration file carries the gyro block, and info shows it.
+  const std::string cal = path("tour.icocal.json");
+  const auto written = icocal("calibrate --input " + csv +
+                              " --scale 256 --gyro-scale 16.4 --gyro-zero 10 --out " + cal);
+  ASSERT_EQ(written.status, 0) << written.err;
+  const auto file = nlohmann::json::parse(test_support::slurp(cal));
+  ASSERT_TRUE(file.contains("gyro"));
+  EXPECT_EQ(file["gyro"]["T"], g["T"]);
+  EXPECT_EQ(file["gyro"]["per_deg_s"], 16.4);
+  const auto info = icocal("info " + cal);
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.out.find("Gyroscope   Ω = T (W + b), °/s; raw in counts"), std::string::npos)
+      << info.out;
+
   const auto skipped = icocal("calibrate --input " + csv + " --scale 256 --no-gyro --json");
   ASSERT_EQ(skipped.status, 0) << skipped.err;
   EXPECT_FALSE(nlohmann::json::parse(skipped.out).contains("gyro"));

@@ -17,6 +17,7 @@ add_executable(icocal_core_tests
   test_gyro_readers.cpp
   test_gyro_fit.cpp
   test_gyro_cwa.cpp
+  test_gyro_block.cpp
 )
 target_link_libraries(icocal_core_tests PRIVATE icocal_core GTest::gtest_main icocal_warnings)
 target_compile_definitions(icocal_core_tests PRIVATE ICOCAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
