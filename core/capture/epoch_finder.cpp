@@ -36,10 +36,11 @@ void EpochFinder::addSlow(const Sample& s) {
     counts_.t_first = s.t;
   }
   const bool gap = s.afterGap();
-  if (open_ && (gap || !(s.t < epoch_end_) || s.t < epoch_start_)) {
-    if (gap && s.t < epoch_end_ && !(s.t < epoch_start_)) tainted_ = true;
-    closeEpoch();
-  }
+  // A gap inside the open epoch taints it, and its slot stays one epoch: closing it here and
+  // reopening the same slot counted one 10 s slot as incomplete twice.
+  const bool inside = open_ && s.t < epoch_end_ && !(s.t < epoch_start_);
+  if (gap && inside) tainted_ = true;
+  if (open_ && !inside) closeEpoch();
   if (!open_) {
     const double k = std::floor((s.t - origin_) / options_.epoch_s);
     startEpoch(origin_ + k * options_.epoch_s, s);

@@ -54,7 +54,8 @@ class EpochFinder {
   explicit EpochFinder(EpochOptions options = {});
 
   /// Adds one sample, its axes in g. A sample after a gap (kSampleSequenceGap or a time jump
-  /// of more than one epoch) ends the epoch it falls in.
+  /// of more than one epoch) makes the epoch it falls in incomplete (counted once: every
+  /// 10 s slot is one of epochs or incomplete).
   void add(const Sample& s) {
     if (!(s.t >= epoch_end_) && !(s.t < epoch_start_) && s.finite() && !s.afterGap()) {
       // The hot path: a sample inside the current epoch.
