@@ -51,7 +51,14 @@ struct Battery {
   bool charged = false;
 };
 
+/// `$TEMP=<raw>,<tenths>,0.1dC`: the device's temperature (its answer to `SAMPLE 3`).
+struct Temperature {
+  int raw = 0;
+  double celsius = 0.0;  ///< tenths / 10
+};
+
 Result<Identity> parseIdentity(std::string_view answer);
+Result<Temperature> parseTemperature(std::string_view answer);
 Result<RateSetting> parseRate(std::string_view answer);
 Result<Battery> parseBattery(std::string_view answer);
 
@@ -97,6 +104,7 @@ class Port {
   Status setRate(int code);
   Result<std::string> clock();  ///< `TIME` → "YYYY-MM-DD,hh:mm:ss"
   Result<Battery> battery();    ///< `SAMPLE 1`
+  Result<Temperature> temperature();  ///< `SAMPLE 3`
   /// The 448 characters of metadata (`ANNOTATE00` … `ANNOTATE13`), untrimmed.
   Result<std::string> readMetadata();
   /// Writes the 448 characters (padded with spaces), chunk by chunk, each answer checked.

@@ -175,6 +175,21 @@ Result<Battery> parseBattery(std::string_view answer) {
   return b;
 }
 
+Result<Temperature> parseTemperature(std::string_view answer) {
+  auto value = valueOf(answer, "$TEMP=");
+  if (!value) return value.error();
+  const auto parts = splitComma(*value);
+  Temperature t;
+  int tenths = 0;
+  if (parts.size() < 3 || !toInt(parts[0], t.raw) || !toInt(parts[1], tenths) ||
+      parts[2] != "0.1dC" || tenths < -600 || tenths > 1200) {
+    return Error{"the temperature answer '" + std::string(answer) +
+                 "' is not $TEMP=<raw>,<tenths of °C>,0.1dC"};
+  }
+  t.celsius = tenths / 10.0;
+  return t;
+}
+
 bool parsePreviewLine(std::string_view line, std::array<int, 6>& values, int& count) {
   if (line.empty() || line.find('=') != std::string_view::npos) return false;
   const auto parts = splitComma(line);
@@ -382,6 +397,12 @@ Result<Battery> Port::battery() {
   auto answer = ask("SAMPLE 1", "$BATT=");
   if (!answer) return answer.error();
   return parseBattery(*answer);
+}
+
+Result<Temperature> Port::temperature() {
+  auto answer = ask("SAMPLE 3", "$TEMP=");
+  if (!answer) return answer.error();
+  return parseTemperature(*answer);
 }
 
 Result<std::string> Port::readMetadata() {

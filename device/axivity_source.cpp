@@ -1,8 +1,11 @@
 // The `axivity:SERIAL` / `axivity:/dev/PORT` source: an Axivity AX3 or AX6 on its CDC serial
-// port. Opens it (exclusively), checks ID, reads RATE, sets ±8 g 100 Hz, starts the preview
-// STREAM and stamps each line with the host clock; on stop, ends the stream with an empty
+// port. Opens it (exclusively), checks ID, reads RATE, sets ±8 g 100 Hz, reads the temperature
+// (SAMPLE 3), starts the preview STREAM and stamps each line with the host clock and that
+// temperature; on stop, ends the stream with an empty
 // line and restores the rate code it found. Never sends COMMIT or FORMAT (nothing here can).
+#include <atomic>
 #include <chrono>
+#include <cmath>
 #include <deque>
 #include <mutex>
 
@@ -112,6 +115,7 @@ class AxivitySource final : public ImuSource, public axivity::LiveDevice {
       Sample s;
       s.t = std::chrono::duration<double>(Clock::now() - started_).count();
       for (std::size_t i = 0; i < 3; ++i) s.axes[i] = v[i];
+      s.temperature = temperature_c_;
       // The rule of core/capture/saturation.hpp: the AX3's ceiling at ±8 g is 2047 counts
       // (7.996 g), the AX6's 32767 (7.9998 g), both within one count of full scale.
       if (readingSaturated(s, info_.input)) s.flags |= kSampleSaturated;
@@ -179,7 +183,15 @@ class AxivitySource final : public ImuSource, public axivity::LiveDevice {
     return Ok{};
   }
 
+  // `SAMPLE 3` between preview runs (the stream is off): every sample of the next run carries
+  // it. A device that does not answer leaves the samples without one (NaN), never a guess.
+  void readTemperature() {
+    auto t = port_.temperature();
+    temperature_c_ = t ? static_cast<float>(t->celsius) : NAN;
+  }
+
   Status startStream() {
+    readTemperature();
     if (found_.code != axivity::kCalibrationRateCode || rate_changed_) {
       Status set = port_.setRate(axivity::kCalibrationRateCode);
       if (!set) return set;
@@ -215,6 +227,8 @@ class AxivitySource final : public ImuSource, public axivity::LiveDevice {
   axivity::RateSetting found_;
   bool rate_changed_ = false;
   bool gap_pending_ = false;  ///< reader thread (and beginStreaming, before it starts)
+  /// The device's temperature at the start of this preview run (°C), NaN when unknown.
+  std::atomic<float> temperature_c_{NAN};
   Clock::time_point started_ = Clock::now();
   std::mutex gyro_mutex_;
   std::deque<axivity::GyroSample> gyro_;

@@ -164,6 +164,11 @@ void AxivityEmulator::handle(const std::string& line) {
     reply("TIME=2026-12-16,05:00:00");
   } else if (cmd == "SAMPLE 1") {
     reply("$BATT=718,4160,mV,98,1");
+  } else if (cmd == "SAMPLE 3" && !std::isnan(options_.temperature_c)) {
+    std::snprintf(text, sizeof text, "$TEMP=%d,%d,0.1dC",
+                  int(std::lround((options_.temperature_c + 50.0) * 256.0 / 75.0)),
+                  int(std::lround(options_.temperature_c * 10.0)));
+    reply(text);
   } else if (cmd == "STREAM") {
     streaming_ = true;
   } else if (cmd.rfind("ANNOTATE", 0) == 0 && cmd.size() >= 10 && std::isdigit(cmd[8]) &&

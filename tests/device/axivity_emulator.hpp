@@ -1,5 +1,5 @@
 // An emulated Axivity AX3 or AX6 on a real pseudo-terminal, for the tests: answers ID, RATE,
-// TIME, SAMPLE 1, STREAM and ANNOTATEnn[=…] as the openmovement documentation describes,
+// TIME, SAMPLE 1, SAMPLE 3, STREAM and ANNOTATEnn[=…] as the openmovement documentation describes,
 // keeps its rate code and 448 characters of metadata, streams `Ax,Ay,Az[,Gx,Gy,Gz]` preview
 // lines at a jittery 40–120 Hz following a scripted orientation path (the simulator's tour
 // through the 12 targets, in wall time), and records every command it received. The port
@@ -28,6 +28,9 @@ struct AxivityEmulatorOptions {
   int rate_code = 138;        ///< what the device is set to before icocal (100 Hz ±4 g)
   int gyro_range_dps = 2000;  ///< AX6
   std::string metadata;       ///< initial metadata (padded to 448 with spaces)
+  /// The device's temperature, its `SAMPLE 3` answer `$TEMP=raw,tenths,0.1dC` (raw as the AX3's
+  /// sensor, °C = raw · 75 / 256 − 50); NaN: the command is not known (older firmware).
+  double temperature_c = 23.6;
   Calibration truth;          ///< the sensor's true calibration (A = S (V + O))
   double white_noise_g = 0.003;
   double correlated_noise_g = 0.0015;  ///< AR(1), coefficient 0.9 per line

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -266,6 +267,33 @@ TEST(AxivityEmulated, Ax6ScalesBy4096AndCarriesTheGyroscope) {
   EXPECT_LT(hz, 120.0);
 }
 
+// Issue 26, item 3: the live source set no temperature, so desk poses on a recording base with a
+// temperature term were fitted as if at the recording's T0. It asks SAMPLE 3 before each preview
+// run and every sample carries the answer; a device that does not answer gives NaN, not a guess.
+TEST(AxivityEmulated, SamplesCarryTheTemperatureOfSample3) {
+  for (const double celsius : {21.3, double(NAN)}) {
+    AxivityEmulatorOptions o;
+    o.fixed_counts = std::array<int, 6>{0, 0, 256, 0, 0, 0};
+    o.temperature_c = celsius;
+    AxivityEmulator device(o);
+    auto source = openSource("axivity:" + device.port());
+    ASSERT_TRUE(source.ok()) << source.error().message;
+    ImuSource& ax3 = **source;
+    ASSERT_TRUE(ax3.start().ok());
+    const auto samples = testing::readAtLeast(ax3, 10);
+    ax3.stop();
+    ASSERT_GE(samples.size(), 10u);
+    EXPECT_TRUE(device.received("SAMPLE 3"));
+    for (const Sample& s : samples) {
+      if (std::isnan(celsius)) {
+        EXPECT_FALSE(s.hasTemperature()) << s.temperature;
+      } else {
+        EXPECT_NEAR(s.temperature, celsius, 1e-5);
+      }
+    }
+  }
+}
+
 // The rule of core/capture/saturation.hpp: within one count of full scale. At ±8 g the AX3's
 // preview reads −2048..2047 (1/256 g) and the AX6's −32768..32767 (1/4096 g): the ceilings,
 // 7.996 g and 7.9998 g, are clipped readings below 8 g.
@@ -519,6 +547,13 @@ TEST(AxivityProtocol, RateCodesAndAnswers) {
   EXPECT_EQ(b->millivolts, 4160);
   EXPECT_EQ(b->percent, 98);
   EXPECT_TRUE(b->charged);
+  auto t = axivity::parseTemperature("$TEMP=348,236,0.1dC");
+  ASSERT_TRUE(t.ok()) << t.error().message;
+  EXPECT_EQ(t->raw, 348);
+  EXPECT_DOUBLE_EQ(t->celsius, 23.6);
+  EXPECT_DOUBLE_EQ(axivity::parseTemperature("$TEMP=170,-5,0.1dC")->celsius, -0.5);
+  EXPECT_FALSE(axivity::parseTemperature("$TEMP=348,236").ok());
+  EXPECT_FALSE(axivity::parseTemperature("$BATT=718,4160,mV,98,1").ok());
   auto id = axivity::parseIdentity("ID=AX6,17,45,40123");
   ASSERT_TRUE(id.ok());
   EXPECT_TRUE(id->ax6());
