@@ -449,5 +449,37 @@ TEST(EpochFinder, CountsClippedNonWearAndGaps) {
   EXPECT_NEAR(f.epochs()[0].sd.z(), 0.003, 0.0006);
 }
 
+// Issue 26, item 7: a gap-flagged sample inside an epoch made that slot incomplete twice (the
+// epoch was closed, then the same slot reopened and found "eaten" by the gap), so epochs +
+// incomplete exceeded the 10 s slots of the recording.
+TEST(EpochFinder, AGapInsideAnEpochMakesItsSlotIncompleteOnce) {
+  for (const double skip_s : {0.0, 2.0}) {  // a lost-report flag alone, and with lost time
+    EpochOptions eo;
+    eo.rate_hz = 10;
+    EpochFinder f(eo);
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> n(0, 0.003);
+    double t = 0;
+    int slots = 0;
+    for (int slot = 0; slot < 6; ++slot, ++slots)
+      for (int i = 0; i < 100; ++i, t += 0.1) {
+        Sample s;
+        s.t = t;
+        if (slot == 3 && i == 50) {
+          s.flags = kSampleSequenceGap;
+          s.t = t += skip_s;  // the samples that follow keep to the slot's grid
+          i += int(skip_s * 10);
+        }
+        s.axes = {n(rng), n(rng), 1.0 + n(rng)};
+        f.add(s);
+      }
+    f.finish();
+    const EpochCounts& c = f.counts();
+    EXPECT_EQ(c.incomplete, 1u) << "skip " << skip_s << " s";
+    EXPECT_EQ(c.epochs + c.incomplete, std::uint64_t(slots)) << "skip " << skip_s << " s";
+    EXPECT_EQ(c.still, 5u);
+  }
+}
+
 }  // namespace
 }  // namespace icocal
