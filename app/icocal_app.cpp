@@ -47,6 +47,9 @@ int main(int argc, char** argv) {
   cli.add_flag("--trace", o.trace,
                "print notices, captures and the rectangles of named widgets to stdout (tests)");
   cli.add_option("--shot-dir", o.shot_dir, "on SIGUSR1, write the next frame to DIR/shot-N.png");
+  cli.add_option("--sim-speed", o.sim_speed,
+                 "the simulator's stream time runs this many times faster than the clock (tests)")
+      ->check(CLI::Range(0.25, 16.0));
   cli.add_option("--layout-report", o.layout_report,
                  "with --screenshot: write what text is cut or overlaps in the last frame");
   CLI11_PARSE(cli, argc, argv);

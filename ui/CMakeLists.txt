@@ -50,6 +50,7 @@ add_library(icocal_ui STATIC
   scene/heat_map.cpp
   scene/held_sensor.cpp
   scene/sphere_model.cpp
+  scene/turn_guide.cpp
   # desktop/: the window layout, settings, file dialogs and the portal
   desktop/file_dialog.cpp
   desktop/layout.cpp

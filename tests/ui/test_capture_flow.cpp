@@ -123,7 +123,8 @@ TEST(CaptureFlow, UndoRetakeClearAndAutoCaptureRequests) {
   EXPECT_FALSE(s.notice.empty());
 }
 
-TEST(CaptureFlow, SpaceCapturesAFreePoseWhenAutoCaptureIsOff) {
+// Issue 22: free poses only by their own key. Space captures at a target; F a free pose.
+TEST(CaptureFlow, FCapturesAFreePoseAndSpaceOnlyAtATarget) {
   AppState s;
   s.settings.auto_capture = false;
   AppOptions o = demoOptions();
@@ -132,18 +133,25 @@ TEST(CaptureFlow, SpaceCapturesAFreePoseWhenAutoCaptureIsOff) {
   s.request(Action::kSetAutoCapture, {}, 0);
   c.apply(s);
   // Before the first still hold a capture is refused with the reason.
-  s.request(Action::kCapture);
+  s.request(Action::kCaptureFree);
   c.apply(s);
   EXPECT_TRUE(s.snapshot.poses.empty());
   EXPECT_NE(s.notice.find("Not captured"), std::string::npos);
-  // Wait for a still run, then capture it by hand.
+  // Wait for a still run, then capture it by hand as a free pose.
   for (int i = 0; i < 200 && s.snapshot.stillness.state != StillState::kStill; ++i)
     runFrames(c, s, 1);
   ASSERT_EQ(s.snapshot.stillness.state, StillState::kStill);
   EXPECT_TRUE(s.snapshot.poses.empty());  // manual mode: nothing captured by itself
+  s.request(Action::kCaptureFree);
+  c.apply(s);
+  ASSERT_EQ(s.snapshot.poses.size(), 1u);
+  EXPECT_EQ(s.snapshot.poses[0].observation.target, kFreePose);
+  EXPECT_NE(s.notice.find("free pose"), std::string::npos) << s.notice;
+  // The same hold again, by Space: refused (it is captured already).
   s.request(Action::kCapture);
   c.apply(s);
   EXPECT_EQ(s.snapshot.poses.size(), 1u);
+  EXPECT_NE(s.notice.find("already captured"), std::string::npos) << s.notice;
 }
 
 TEST(CaptureFlow, ExportsTheCalibrationFileAndTheCHeaderAndLoadsItBack) {

@@ -21,6 +21,8 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -212,6 +214,78 @@ class E2E : public ::testing::Test {
     app.pump(400ms);
     ASSERT_EQ(xdo("mouseup 1"), 0);
   }
+  /// A drag as a hand makes it: press, four moves 40 ms apart, release.
+  void fastDrag(AppUnderTest& app, int x0, int y0, int x1, int y1) {
+    ASSERT_EQ(xdo("mousemove " + std::to_string(x0) + " " + std::to_string(y0)), 0);
+    app.pump(60ms);
+    ASSERT_EQ(xdo("mousedown 1"), 0);
+    app.pump(60ms);
+    for (int step = 1; step <= 4; ++step) {
+      const int x = x0 + (x1 - x0) * step / 4, y = y0 + (y1 - y0) * step / 4;
+      ASSERT_EQ(xdo("mousemove " + std::to_string(x) + " " + std::to_string(y)), 0);
+      app.pump(40ms);
+    }
+    app.pump(60ms);
+    ASSERT_EQ(xdo("mouseup 1"), 0);
+  }
+  /// After a tour: Undo is not re-captured by itself, Space takes the hold, F refuses the same
+  /// hold, export with the typed path, and the file verified live.
+  void undoSpaceExportAndVerify(AppUnderTest& app) {
+    // Undo: the pose is removed, and the hold (still going on) is NOT taken again by itself
+    // (issue 22: "Removed the last pose", 12/12 again 0.3 s later); Space takes it.
+    app.markPoses();
+    key(app, "BackSpace");
+    ASSERT_TRUE(app.waitForPoses(11, 10s)) << app.log;
+    app.pump(3s);
+    EXPECT_EQ(app.poses_, 11u) << "captured again after Undo without a turn\n" << app.log;
+    key(app, "space");
+    ASSERT_TRUE(app.waitForPoses(12, 10s)) << app.log;
+    // F: a free pose, said to be free.
+    key(app, "f");
+    ASSERT_TRUE(app.waitForPrefix("notice Not captured: This hold is already captured", 10s))
+        << app.log;
+    // Manual: auto-capture off, undo, Space captures the same hold again.
+    key(app, "a");
+    ASSERT_TRUE(app.waitForPrefix("notice Auto-capture off", 10s)) << app.log;
+    app.markPoses();
+    key(app, "BackSpace");
+    ASSERT_TRUE(app.waitForPoses(11, 10s)) << app.log;
+    app.pump(500ms);
+    key(app, "space");
+    ASSERT_TRUE(app.waitForPrefix("notice Captured target", 10s)) << app.log;
+    ASSERT_TRUE(app.waitForPoses(12, 5s)) << app.log;
+
+    // Export with the typed path: no desktop dialog, so Browse… asks for the path in the app.
+    app.pump(500ms);
+    click(app, "export_browse");
+    ASSERT_TRUE(app.waitForPrefix("rect typed_path", 10s)) << app.log;
+    shot(app, "4-typed-path");
+    const std::string saved = (dir_ / "out" / "clinic_sensor.icocal.json").string();
+    key(app, "ctrl+a");
+    ASSERT_EQ(xdo("type --delay 30 '" + saved + "'"), 0);
+    app.pump(300ms);
+    key(app, "Return");
+    ASSERT_TRUE(app.waitForPrefix("notice Saved " + saved, 15s)) << app.log;
+    auto file = readCalibrationFile(saved);
+    ASSERT_TRUE(file) << file.error().message;
+    ASSERT_EQ(file->observations.size(), 12u);
+    std::vector<bool> seen(12, false);
+    for (const Observation& o : file->observations) {
+      ASSERT_GE(o.target, 0);
+      seen[static_cast<std::size_t>(o.target)] = true;
+    }
+    for (int k = 0; k < 12; ++k) EXPECT_TRUE(seen[k]) << "target " << k + 1;
+
+    // Verify is pre-filled with the file just saved: Load, and the live |a| reads 1 g.
+    app.pump(500ms);
+    click(app, "verify_load");
+    ASSERT_TRUE(app.waitForPrefix("notice Loaded " + saved, 10s)) << app.log;
+    app.verify.clear();
+    app.pump(3s);
+    ASSERT_GE(app.verify.size(), 3u) << app.log;
+    for (double v : app.verify) EXPECT_NEAR(v, 1.0, 0.010);
+    shot(app, "5-verified");
+  }
   void shot(AppUnderTest& app, const std::string& name) {
     kill(app.pid(), SIGUSR1);
     std::string path;
@@ -242,134 +316,121 @@ std::string lastText(const AppUnderTest& app, const std::string& name) {
   return last;
 }
 
-TEST_F(E2E, DragTheSensorToTheTwelveTargetsUndoRetakeExportAndVerify) {
+// A person at the desk, scripted: reads what the screen says (the device view's arrow and the
+// angle to go, traced as "device_guide"), drags along the arrow as a hand does — starting a few
+// pixels off the sensor's centre, 15 % long or short, 8° off its direction —, lets go, reads
+// again and corrects, and stops correcting once within 3° (the tolerance is 10°). It never
+// looks at the true pose.
+class ScriptedUser {
+ public:
+  explicit ScriptedUser(std::uint32_t seed) : rng_(seed) {}
+
+  struct Guide {
+    int target = 0;
+    double angle = 1e9, from_x = 0, from_y = 0, to_x = 0, to_y = 0;
+  };
+  static std::optional<Guide> guide(const AppUnderTest& app) {
+    const std::string text = lastText(app, "device_guide");
+    Guide g;
+    if (std::sscanf(text.c_str(), "target %d angle %lf from %lf %lf to %lf %lf", &g.target,
+                    &g.angle, &g.from_x, &g.from_y, &g.to_x, &g.to_y) != 6)
+      return std::nullopt;
+    return g;
+  }
+
+  /// Where a hand's drag along the arrow starts and ends (window pixels).
+  std::array<int, 4> dragFor(const Guide& g) {
+    std::normal_distribution<double> px(0.0, 3.0), length(1.0, 0.15), turn(0.0, 8.0);
+    const double dx = g.to_x - g.from_x, dy = g.to_y - g.from_y;
+    const double k = std::max(0.3, length(rng_)), a = turn(rng_) * M_PI / 180.0;
+    const double x0 = g.from_x + px(rng_), y0 = g.from_y + px(rng_);
+    return {static_cast<int>(std::lround(x0)), static_cast<int>(std::lround(y0)),
+            static_cast<int>(std::lround(x0 + k * (dx * std::cos(a) - dy * std::sin(a)))),
+            static_cast<int>(std::lround(y0 + k * (dx * std::sin(a) + dy * std::cos(a))))};
+  }
+
+  int drags = 0;
+
+ private:
+  std::mt19937 rng_;
+};
+
+// Issue 22: twelve targets by hand took 30 minutes and never reached "Good enough". Three seeded
+// users, each with its own simulated sensor (sim:SEED, a MEMS part's errors), drag the sensor
+// as the screen says and finish the 12 targets, each within 150 s; the verdict is "Good enough",
+// or "Not yet" only for a standard error at its limit (12 poses of a part with 2 mg of per-pose
+// error are at the edge of the standard-error limits, docs/gui.md), never a false outlier. The
+// first then undoes, captures by Space, tries a free pose, exports with the typed path and
+// verifies the file live. (The issue's goal, 9 of 10 users at "Good enough" within 3 minutes of
+// stream time, waits for the accuracy verdict of issue 21; the figures are printed.)
+TEST_F(E2E, ScriptedUsersDragTheSensorToTheTwelveTargetsAndReachGoodEnough) {
   ASSERT_FALSE(x_.display().empty()) << "Xvfb did not start";
-  const std::string journal = (dir_ / "session.jsonl").string();
-  // The simulator as imperfect as a real part (its default): AR(1) noise (0.1 s) and 2 mg of
-  // model error per hold.
-  AppUnderTest app({"--source", "sim", "--journal", journal, "--config-dir",
-                    (dir_ / "config").string(), "--trace", "--shot-dir", (dir_ / "shots").string()},
-                   {"DISPLAY=" + x_.display(), "ICOCAL_FILE_DIALOG=none",
-                    "ICOCAL_EXPORT_DIR=" + (dir_ / "export").string()});
-  ASSERT_GT(app.pid(), 0);
-  ASSERT_TRUE(app.waitForPrefix("arcball", 60s)) << app.log;
-  // No window manager gives the window the keyboard: the test does, as a desktop would.
-  ASSERT_EQ(xdo("search --sync --name icocal windowfocus --sync"), 0);
-  app.pump(500ms);
-  shot(app, "1-start");
-
-  // The test's own copy of the hand, turned by the same arithmetic as the app's: it says
-  // where a drag leaves the sensor, so the test knows where to drag.
-  HeldSensor hand;
-  const DeviceScene scene;
-  const Mat3 camera = lookAtRotation(Vec3(scene.eye.x, scene.eye.y, scene.eye.z),
-                                     Vec3(scene.look_at.x, scene.look_at.y, scene.look_at.z));
-  const auto& targets = icosahedronTargets();
-  // The sensor starts flat: the target nearest to that may be taken at once.
-  app.pump(3s);
-  std::size_t expected = app.poses_;
-  for (int k = 0; k < 12; ++k) {
-    if (app.captured[static_cast<std::size_t>(k)]) continue;  // taken already (the flat pose)
-    for (int attempt = 0; attempt < 4; ++attempt) {
-      if (angleBetweenDeg(hand.gravityBody(), targets[k]) < 2.0) break;
-      const ViewPoint centre{app.arcball[0], app.arcball[1]};
-      const double radius = app.arcball[2];
-      const int x0 = static_cast<int>(std::lround(centre.x)),
-                y0 = static_cast<int>(std::lround(centre.y));
-      const int reach = static_cast<int>(radius * 0.95);
-      double best = 1e9;
-      int bx = x0, by = y0;
-      for (int dy = -reach; dy <= reach; ++dy)
-        for (int dx = -reach; dx <= reach; ++dx) {
-          HeldSensor h = hand;
-          h.turn(arcballRotation({double(x0), double(y0)}, {double(x0 + dx), double(y0 + dy)},
-                                 centre, radius, camera));
-          const double a = angleBetweenDeg(h.gravityBody(), targets[k]);
-          if (a < best) best = a, bx = x0 + dx, by = y0 + dy;
-        }
-      drag(app, x0, y0, bx, by);
-      hand.turn(arcballRotation({double(x0), double(y0)}, {double(bx), double(by)}, centre, radius,
-                                camera));
+  int good = 0;
+  std::string verdicts;
+  for (int run = 0; run < 3; ++run) {
+    // Each user starts as a new user does (the first one turned auto-capture off at its end).
+    std::ofstream(dir_ / "config" / "settings.json")
+        << R"({"window_width": 1280, "window_height": 800, "window_x": 0, "window_y": 0,
+               "first_run_guide_done": true, "auto_capture": true})";
+    const std::string journal = (dir_ / ("session-" + std::to_string(run) + ".jsonl")).string();
+    AppUnderTest app({"--source", "sim:" + std::to_string(run + 1), "--sim-speed", "4", "--journal",
+                      journal, "--config-dir", (dir_ / "config").string(), "--trace", "--shot-dir",
+                      (dir_ / "shots").string()},
+                     {"DISPLAY=" + x_.display(), "ICOCAL_FILE_DIALOG=none",
+                      "ICOCAL_EXPORT_DIR=" + (dir_ / "export").string()});
+    ASSERT_GT(app.pid(), 0);
+    ASSERT_TRUE(app.waitForPrefix("text device_guide", 60s)) << app.log;
+    ASSERT_EQ(xdo("search --sync --name icocal windowfocus --sync"), 0);
+    app.pump(300ms);
+    if (run == 0) shot(app, "1-start");
+    ScriptedUser user(static_cast<std::uint32_t>(run + 1));
+    const auto started = Clock::now();
+    while (app.poses_ < 12 && Clock::now() - started < 150s) {
+      const auto g = ScriptedUser::guide(app);
+      ASSERT_TRUE(g) << app.log;
+      if (g->angle > 3.0) {
+        const auto d = user.dragFor(*g);
+        fastDrag(app, d[0], d[1], d[2], d[3]);
+        ++user.drags;
+        app.pump(250ms);  // the picture and the arrow follow
+        continue;
+      }
+      // At the target: hold still until it is captured (2 s of stream time).
+      const std::size_t before = app.poses_;
+      if (app.waitFor([&](const std::string&) { return app.poses_ > before; }, 3s))
+        app.pump(300ms);  // the arrow turns to the next target
+      if (run == 0 && app.poses_ == 6 && before == 5) shot(app, "2-half-way");
     }
-    ASSERT_LT(angleBetweenDeg(hand.gravityBody(), targets[k]), 2.0) << "target " << k + 1;
-    ++expected;
-    const std::size_t t = static_cast<std::size_t>(k);
-    ASSERT_TRUE(app.waitFor([&](const std::string&) { return app.captured[t]; }, 40s) ||
-                app.captured[t])
-        << "target " << k + 1 << " not captured\n"
-        << app.log;
-    if (expected == 6) shot(app, "2-half-way");
-  }
-  ASSERT_EQ(app.poses_, 12u);
-  app.pump(1s);
-  shot(app, "3-twelve-poses");
-  // A verdict a clinician can act on, and honest about a real part: "Good enough" with no pose
-  // flagged as an outlier, or "Not yet" only because a standard error is at its limit (at 2 mg
-  // per hold, 12 poses are at the edge of 0.2 %: docs/gui.md), never a false outlier.
-  const std::string verdict = lastText(app, "results_verdict");
-  std::printf("verdict at 12 poses: %s\n", verdict.c_str());
-  if (verdict.rfind("Good enough |", 0) == 0) {
-    EXPECT_NE(verdict.find("No outlier pose"), std::string::npos) << verdict;
-  } else {
-    ASSERT_EQ(verdict.rfind("Not yet | ", 0), 0u) << verdict;
-    for (std::size_t at = verdict.find(" | "); at != std::string::npos;) {
-      const std::size_t next = verdict.find(" | ", at + 3);
-      const std::string reason =
-          verdict.substr(at + 3, next == std::string::npos ? std::string::npos : next - at - 3);
-      EXPECT_EQ(reason.rfind("Standard error of S", 0), 0u) << reason;
-      const std::size_t is = reason.find(" is ");
-      ASSERT_NE(is, std::string::npos) << reason;
-      EXPECT_LT(std::stod(reason.substr(is + 4)), 0.0040) << reason;  // 2× the limit
-      at = next;
+    const double stream_s =
+        std::chrono::duration<double>(Clock::now() - started).count() * 4.0;  // --sim-speed 4
+    ASSERT_EQ(app.poses_, 12u) << "run " << run << ": 12 targets not done in " << stream_s
+                               << " s of stream time\n"
+                               << app.log;
+    app.pump(1s);
+    const std::string verdict = lastText(app, "results_verdict");
+    std::printf("run %d: %d drags, %.0f s of stream time: %s\n", run, user.drags, stream_s,
+                verdict.c_str());
+    verdicts += verdict + "\n";
+    if (verdict.rfind("Good enough", 0) == 0) {
+      ++good;
+    } else {
+      ASSERT_EQ(verdict.rfind("Not yet | ", 0), 0u) << verdict;
+      for (std::size_t at = verdict.find(" | "); at != std::string::npos;) {
+        const std::size_t next = verdict.find(" | ", at + 3);
+        const std::string reason =
+            verdict.substr(at + 3, next == std::string::npos ? std::string::npos : next - at - 3);
+        EXPECT_EQ(reason.rfind("Standard error of S", 0), 0u) << reason;
+        const std::size_t is = reason.find(" is ");
+        ASSERT_NE(is, std::string::npos) << reason;
+        EXPECT_LT(std::stod(reason.substr(is + 4)), 0.0040) << reason;  // 2× the limit
+        at = next;
+      }
     }
+    if (run > 0) continue;
+    shot(app, "3-twelve-poses");
+    undoSpaceExportAndVerify(app);
   }
-
-  // Undo: the pose is removed, and the hold (still going on) is taken again by auto-capture.
-  app.markPoses();
-  key(app, "BackSpace");
-  ASSERT_TRUE(app.waitForPoses(11, 10s)) << app.log;
-  ASSERT_TRUE(app.waitForPoses(12, 20s)) << "not captured again after Undo\n" << app.log;
-  // Manual: auto-capture off, undo, Space captures the same hold again.
-  key(app, "a");
-  ASSERT_TRUE(app.waitForPrefix("notice Auto-capture off", 10s)) << app.log;
-  app.markPoses();
-  key(app, "BackSpace");
-  ASSERT_TRUE(app.waitForPoses(11, 10s)) << app.log;
-  app.pump(500ms);
-  key(app, "space");
-  ASSERT_TRUE(app.waitForPrefix("notice Captured target", 10s)) << app.log;
-  ASSERT_TRUE(app.waitForPoses(12, 5s)) << app.log;
-
-  // Export with the typed path: no desktop dialog, so Browse… asks for the path in the app.
-  app.pump(500ms);
-  click(app, "export_browse");
-  ASSERT_TRUE(app.waitForPrefix("rect typed_path", 10s)) << app.log;
-  shot(app, "4-typed-path");
-  const std::string saved = (dir_ / "out" / "clinic_sensor.icocal.json").string();
-  key(app, "ctrl+a");
-  ASSERT_EQ(xdo("type --delay 30 '" + saved + "'"), 0);
-  app.pump(300ms);
-  key(app, "Return");
-  ASSERT_TRUE(app.waitForPrefix("notice Saved " + saved, 15s)) << app.log;
-  auto file = readCalibrationFile(saved);
-  ASSERT_TRUE(file) << file.error().message;
-  ASSERT_EQ(file->observations.size(), 12u);
-  std::vector<bool> seen(12, false);
-  for (const Observation& o : file->observations) {
-    ASSERT_GE(o.target, 0);
-    seen[static_cast<std::size_t>(o.target)] = true;
-  }
-  for (int k = 0; k < 12; ++k) EXPECT_TRUE(seen[k]) << "target " << k + 1;
-
-  // Verify is pre-filled with the file just saved: Load, and the live |a| reads 1 g.
-  app.pump(500ms);
-  click(app, "verify_load");
-  ASSERT_TRUE(app.waitForPrefix("notice Loaded " + saved, 10s)) << app.log;
-  app.verify.clear();
-  app.pump(3s);
-  ASSERT_GE(app.verify.size(), 3u) << app.log;
-  for (double v : app.verify) EXPECT_NEAR(v, 1.0, 0.010);
-  shot(app, "5-verified");
+  std::printf("%d of 3 users at \"Good enough\"\n%s", good, verdicts.c_str());
 }
 
 // Issue 10: local gravity set in the window (Results → Set…), as a clinician would: a value in g

@@ -1,5 +1,6 @@
 // The simulated sensor in the user's hand: the arcball a drag turns it with, key turns, and
 // the hand's tremor (small enough to be still, large enough to be there).
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -17,17 +18,60 @@ double angleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return a.angularDistance(b) * 180.0 / M_PI;
 }
 
-TEST(Arcball, FromTheCentreToTheRimIsAHalfTurnAboutTheAxisAcrossTheDrag) {
+double turnDeg(const Eigen::Quaterniond& q) {
+  return 2 * std::acos(std::clamp(std::abs(q.w()), 0.0, 1.0)) * 180 / M_PI;
+}
+
+TEST(Arcball, FromTheCentreToTheRimIsAQuarterTurnAboutTheAxisAcrossTheDrag) {
   const Mat3 camera = Mat3::Identity();  // camera axes = world axes
   const auto q = arcballRotation({100, 100}, {150, 100}, {100, 100}, 50, camera);
-  EXPECT_NEAR(std::abs(q.w()), 0.0, 1e-9);                     // 180°
+  EXPECT_NEAR(turnDeg(q), 90.0, 1e-9);
   EXPECT_NEAR(std::abs(q.vec().normalized().y()), 1.0, 1e-9);  // about the screen's vertical
-  // A quarter of the way: sin(θ/2) = 0.25 on the ball, θ = 2·asin… as Shoemake's ball gives.
+  // Half way up: asin(0.5) = 30°, about the screen's horizontal, the near side going up.
   const auto r = arcballRotation({100, 100}, {100, 75}, {100, 100}, 50, camera);
-  const double angle = 2 * std::acos(std::clamp(r.w(), -1.0, 1.0)) * 180 / M_PI;
-  EXPECT_NEAR(angle, 2 * std::asin(0.5) * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(turnDeg(r), 30.0, 1e-9);
   EXPECT_NEAR(std::abs(r.vec().normalized().x()), 1.0, 1e-9);  // up the screen: about x
   EXPECT_LT(r.vec().x(), 0.0);  // the near side goes up: about −x (y up, z to the viewer)
+}
+
+// Issue 22: a 50 px drag turned the sensor about 104°, 52 px about 129°. Now the point grabbed
+// stays under the pointer, so a drag turns by what it moves on the ball, never twice that.
+TEST(Arcball, ThePointGrabbedStaysUnderThePointer) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.3, 1.3);
+  const Mat3 camera = Mat3::Identity();
+  const double radius = 120;
+  const ViewPoint centre{400, 300};
+  auto onBall = [&](const ViewPoint& p) {
+    const double x = (p.x - centre.x) / radius, y = -(p.y - centre.y) / radius;
+    const double r2 = x * x + y * y;
+    return r2 >= 1 ? Vec3(x, y, 0) / std::sqrt(r2) : Vec3(x, y, std::sqrt(1 - r2));
+  };
+  for (int i = 0; i < 200; ++i) {
+    const ViewPoint a{centre.x + u(rng) * radius, centre.y + u(rng) * radius};
+    const ViewPoint b{centre.x + u(rng) * radius, centre.y + u(rng) * radius};
+    const auto q = arcballRotation(a, b, centre, radius, camera);
+    EXPECT_NEAR((q * onBall(a) - onBall(b)).norm(), 0.0, 1e-9) << i;
+    // A drag of d pixels from the centre turns by asin(d / radius), whatever its direction.
+    const double d = std::min(std::hypot(b.x - centre.x, b.y - centre.y), radius);
+    const auto c = arcballRotation(centre, b, centre, radius, camera);
+    EXPECT_NEAR(turnDeg(c), std::asin(d / radius) * 180 / M_PI, 1e-7) << i;
+  }
+}
+
+// The same drag turns the sensor the same way on screen whatever its pose: ten upward drags of
+// 20 px from the centre tilt it by ten times one drag's angle about the same axis (before, the
+// picture's pose was rebuilt from gravity after every turn, and an upward drag raised an axis
+// one time and lowered it the next).
+TEST(HeldSensor, RepeatedDragsAddUpAboutTheSameAxis) {
+  const Mat3 camera = lookAtRotation(Vec3(0, -6.2, 2.6), Vec3::Zero());
+  HeldSensor h;
+  const Eigen::Quaterniond start = h.hand();
+  const auto one = arcballRotation({0, 0}, {0, -20}, {0, 0}, 100, camera);
+  for (int i = 0; i < 10; ++i) h.turn(one);
+  const Eigen::Quaterniond total = h.hand() * start.inverse();
+  EXPECT_NEAR(turnDeg(total), 10 * turnDeg(one), 1e-6);
+  EXPECT_NEAR(std::abs(total.vec().normalized().dot(one.vec().normalized())), 1.0, 1e-9);
 }
 
 TEST(Arcball, InTheWorldFrameOfARotatedCamera) {
@@ -38,7 +82,7 @@ TEST(Arcball, InTheWorldFrameOfARotatedCamera) {
   EXPECT_NEAR(std::abs(axis.x()), 1.0, 1e-9);
 }
 
-TEST(HeldSensor, TurnsTheShownPoseSoTheDragMovesWhatTheUserSees) {
+TEST(HeldSensor, TurnsThePoseSoTheDragMovesWhatTheUserSees) {
   HeldSensor h;
   EXPECT_NEAR((h.gravityBody() - Vec3::UnitZ()).norm(), 0.0, 1e-12);
   // 30° about world x: gravity in the body tilts by 30°.
@@ -48,7 +92,7 @@ TEST(HeldSensor, TurnsTheShownPoseSoTheDragMovesWhatTheUserSees) {
   const Vec3 before = h.gravityBody();
   h.turn(Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Vec3::UnitZ())));
   EXPECT_NEAR((h.gravityBody() - before).norm(), 0.0, 1e-9);
-  // Key turns: 1° a press.
+  // Key turns: kFineKeyStepDeg (1°) a press.
   const Mat3 camera = lookAtRotation(Vec3(0, -6.2, 2.6), Vec3::Zero());
   for (TurnKey k : {TurnKey::kLeft, TurnKey::kRight, TurnKey::kUp, TurnKey::kDown}) {
     HeldSensor g = h;

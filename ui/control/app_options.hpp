@@ -32,6 +32,9 @@ struct AppOptions {
   /// axis) and the correlation time of its noise (s); a MEMS part's by default, 0: ideal.
   double sim_pose_error_g = SimulatedSensor::kMemsPoseErrorG;
   double sim_noise_correlation_s = SimulatedSensor::kMemsNoiseCorrelationS;
+  /// The simulator's stream time runs this many times faster than the clock: the end-to-end
+  /// test's scripted users hold each pose 2 s of stream time in a quarter of that.
+  double sim_speed = 1.0;
 };
 
 }  // namespace icocal::ui

@@ -137,6 +137,9 @@ struct HandInput {
   double radius = 0.0;       ///< …and its radius (px)
   Mat3 world_to_camera = Mat3::Identity();        ///< the device view's camera
   std::vector<std::pair<TurnKey, double>> turns;  ///< key presses this frame, step in degrees
+  /// Set by the controller while held or touring: the simulator's true pose (body→world), which
+  /// the device view draws so that a drag turns what the user sees.
+  Eigen::Quaterniond pose = Eigen::Quaterniond::Identity();
 };
 
 /// Everything the panels read and the requests they make.

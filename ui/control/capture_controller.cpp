@@ -28,7 +28,8 @@ int demoSpeed(const AppOptions& o) {
 CaptureController::CaptureController(const AppOptions& options, AppState& state)
     : options_(options),
       keeper_(journalPathFor(options)),
-      link_(options.profile, options.sim_pose_error_g, options.sim_noise_correlation_s) {
+      link_(options.profile, options.sim_pose_error_g, options.sim_noise_correlation_s,
+            options.sim_speed) {
   state.demo_tour = options.demo_tour;
   buffer_.resize(8192);
 }

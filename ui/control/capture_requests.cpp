@@ -53,8 +53,21 @@ bool CaptureController::carryOutPoses(const Request& r, AppState& state) {
       }
       return true;
     }
+    case Action::kCaptureFree: {
+      if (!streamingNow(state)) {
+        state.say("Not captured: no sensor is streaming. Connect one in the Device panel.", 8.0);
+        return true;
+      }
+      auto captured = s.captureFree();
+      state.say(captured ? std::string("Captured a free pose (not a target: it adds to the fit, "
+                                       "no target is ticked)")
+                         : "Not captured: " + captured.error().message,
+                captured ? 6.0 : 8.0);
+      return true;
+    }
     case Action::kUndo:
-      sayOutcome(s.undo(), "Removed the last pose", state);
+      sayOutcome(s.undo(), "Removed the last pose (turn the sensor before it is captured again)",
+                 state);
       return true;
     case Action::kRetake:
       sayOutcome(s.retake(r.index),

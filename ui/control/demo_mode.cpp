@@ -9,6 +9,7 @@ DemoTour::DemoTour(int samples_per_frame, double pose_error_g, double noise_corr
   tour.hold_s = 3.0;
   tour.move_s = 2.0;
   tour.tilt_error_deg = 3.0;
+  tour.aim_uncalibrated_first = 9;  // as a person aims before the app knows the offsets
   SimulatedSensor sensor = SimulatedSensor::adxl345(7);
   sensor.pose_error_g = pose_error_g;
   sensor.noise_correlation_s = noise_correlation_s;

@@ -8,8 +8,9 @@
 namespace icocal::ui {
 
 std::span<const Shortcut> shortcuts() {
-  static const std::array<Shortcut, 9> kTable = {{
-      {Action::kCapture, {GLFW_KEY_SPACE}, "Space", "Capture the pose you are holding"},
+  static const std::array<Shortcut, 10> kTable = {{
+      {Action::kCapture, {GLFW_KEY_SPACE}, "Space", "Capture the pose you hold at a target"},
+      {Action::kCaptureFree, {GLFW_KEY_F}, "F", "Capture it as a free pose, off the targets"},
       {Action::kUndo, {GLFW_KEY_BACKSPACE}, "Backspace", "Undo the last capture"},
       {Action::kUndo, {GLFW_KEY_Z, true}, "Ctrl+Z", "Undo the last capture"},
       {Action::kToggleAutoCapture, {GLFW_KEY_A}, "A", "Auto-capture on/off"},

@@ -10,7 +10,8 @@ namespace icocal::ui {
 
 /// Things a shortcut (or a button) asks the app to do.
 enum class Action {
-  kCapture,            ///< Space: capture the pose being held
+  kCapture,            ///< Space: capture the pose being held, at a target
+  kCaptureFree,        ///< F: capture the pose being held as a free pose, wherever it is
   kUndo,               ///< Backspace (or Ctrl+Z): remove the last capture
   kToggleAutoCapture,  ///< A
   kResetView,          ///< R

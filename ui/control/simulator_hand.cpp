@@ -42,11 +42,13 @@ void SimulatorHand::move(SimulatorControl* sim, AppState& state) {
   for (const auto& [key, step] : in.turns) hand_.turn(keyTurn(key, step, in.world_to_camera));
   in.turns.clear();
   if (!touring_) sim->setOrientation(hand_.at(state.time_s));
+  in.pose = touring_ ? sim->orientation() : hand_.hand();
 }
 
 void SimulatorHand::playTour(SimulatorControl& sim, AppState& state) {
   TourOptions tour;
   tour.endless = true;
+  tour.aim_uncalibrated_first = 9;  // as a person aims before the app knows the offsets
   sim.playTour(tour);
   touring_ = true;
   state.say("Demo: the simulator tours the 12 targets by itself (drag it to take over)", 6.0);

@@ -10,10 +10,12 @@
 
 namespace icocal::ui {
 
-SourceLink::SourceLink(std::string profile, double sim_pose_error_g, double sim_noise_correlation_s)
+SourceLink::SourceLink(std::string profile, double sim_pose_error_g, double sim_noise_correlation_s,
+                       double sim_speed)
     : profile_(std::move(profile)),
       sim_pose_error_g_(sim_pose_error_g),
-      sim_noise_correlation_s_(sim_noise_correlation_s) {}
+      sim_noise_correlation_s_(sim_noise_correlation_s),
+      sim_speed_(sim_speed) {}
 
 SourceLink::~SourceLink() {
 #ifdef ICOCAL_UI_WITH_DEVICES
@@ -29,6 +31,7 @@ Status SourceLink::connect(const std::string& spec, AppState& state) {
   o.profile = profile_;
   o.sim_pose_error_g = sim_pose_error_g_;
   o.sim_noise_correlation_s = sim_noise_correlation_s_;
+  o.sim_speed = sim_speed_;
   // A mistyped or absent device changes nothing: the one connected keeps streaming.
   const auto openAndStart =
       [&](std::unique_ptr<ImuSource> source) -> Result<std::unique_ptr<ImuSource>> {

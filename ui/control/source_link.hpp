@@ -31,7 +31,9 @@ class SourceLink {
  public:
   /// `profile`: forced on the devices opened (empty: by their ids); a simulator opened gets
   /// this per-hold model error (g rms) and noise correlation time (s).
-  SourceLink(std::string profile, double sim_pose_error_g, double sim_noise_correlation_s);
+  /// `sim_speed`: a simulator's stream time runs this many times faster than the clock (tests).
+  SourceLink(std::string profile, double sim_pose_error_g, double sim_noise_correlation_s,
+             double sim_speed = 1.0);
   ~SourceLink();
   SourceLink(const SourceLink&) = delete;
   SourceLink& operator=(const SourceLink&) = delete;
@@ -94,6 +96,7 @@ class SourceLink {
   std::string profile_;
   double sim_pose_error_g_;
   double sim_noise_correlation_s_;
+  double sim_speed_;
   std::unique_ptr<ImuSource> source_;
   std::unique_ptr<CsvRecorder> recorder_;
   std::chrono::steady_clock::time_point rate_start_ = std::chrono::steady_clock::now();

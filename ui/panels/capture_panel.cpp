@@ -107,9 +107,16 @@ class CapturePanel final : public Panel {
       ImGui::TextColored(ImVec4(0.45f, 0.82f, 1.0f, 1.0f), "Target %d", *s.next_target + 1);
       ImGui::PopFont();
       ImGui::SameLine();
-      std::snprintf(text, sizeof text, "%.1f\xc2\xb0 away%s", angle,
-                    angle <= s.tolerance_deg ? " \xe2\x80\x94 in range" : "");
-      ImGui::TextColored(angle <= s.tolerance_deg ? kGood : kDim, "%s", text);
+      // The angle to go: how much more to turn before the pose counts as the target's.
+      const bool in = angle <= s.tolerance_deg;
+      if (in)
+        std::snprintf(text, sizeof text, "%.1f\xc2\xb0 away: at the target, hold still", angle);
+      else
+        std::snprintf(text, sizeof text, "%.1f\xc2\xb0 away: turn %.1f\xc2\xb0 more", angle,
+                      angle - s.tolerance_deg);
+      ImGui::TextColored(in ? kGood : kDim, "%s", text);
+      ImGui::TextColored(kDim, "Captured within %.0f\xc2\xb0 of a target%s", s.tolerance_deg,
+                         s.live_calibrated ? "" : " (uncalibrated until 9 poses)");
     } else if (s.next_target) {
       ImGui::Text("Target %d (connect a device to see the live angle)", *s.next_target + 1);
     } else {
@@ -134,7 +141,9 @@ class CapturePanel final : public Panel {
     };
     if (ImGui::Button(label("Capture  [Space]", "Capture"), ImVec2(w, 0)))
       state.request(Action::kCapture);
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("Capture the pose you are holding (Space)");
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "Capture the pose you are holding at a target (Space); F captures a free pose");
     ImGui::SameLine();
     ImGui::BeginDisabled(s.poses.empty());
     if (ImGui::Button(label("Undo  [Backspace]", "Undo"), ImVec2(w, 0)))

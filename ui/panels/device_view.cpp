@@ -13,6 +13,7 @@
 #include "ui/scene/geometry.hpp"
 #include "ui/scene/held_sensor.hpp"
 #include "ui/scene/renderer.hpp"
+#include "ui/scene/turn_guide.hpp"
 
 namespace icocal::ui {
 
@@ -50,7 +51,8 @@ class DeviceView final : public Panel {
                                          ? std::optional<Vec3>(s.live_direction)
                                          : std::nullopt;
     const std::optional<int> next = s.next_target;
-    const DeviceScene scene = deviceScene(live, next);
+    if (live) followPose(*live, state.hand);
+    const DeviceScene scene = deviceScene(live ? std::optional(shown_) : std::nullopt, next);
     const ImVec2 fb = ImGui::GetIO().DisplayFramebufferScale;
     const RenderedImage image = renderer_.renderDevice(scene, static_cast<int>(size.x * fb.x),
                                                        static_cast<int>(size.y * fb.y));
@@ -66,10 +68,12 @@ class DeviceView final : public Panel {
     state.hand.drag_begin = false;
     state.hand.drag_active = false;
     const glm::mat4 vp = scene.viewProjection(size.x / size.y);
-    if (holdable) readDrag(scene, vp, origin, size, next.has_value(), state);
+    placeArcball(scene, vp, origin, size, next.has_value(), state.hand);
+    if (holdable) readDrag(state);
     dl->PushClipRect(origin, end, true);
 
     drawCaptions(scene, vp, origin, size, next, sc);
+    if (live && next) drawGuide(*next, s.tolerance_deg, holdable, state);
     if (!live)
       dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(),
                   ImVec2(origin.x + 12 * sc, origin.y + 12 * sc), IM_COL32(160, 165, 175, 255),
@@ -79,7 +83,8 @@ class DeviceView final : public Panel {
       dl->AddText(ImVec2(origin.x + 8 * sc, origin.y + 6 * sc), IM_COL32(160, 165, 175, 255),
                   state.hand.touring
                       ? "demo tour: drag the sensor to take it over"
-                      : "drag the sensor to turn it \xc2\xb7 arrows, PgUp/PgDn: 1\xc2\xb0");
+                      : "drag the sensor to turn it \xc2\xb7 arrows, PgUp/PgDn: 5\xc2\xb0 a "
+                        "press, 1\xc2\xb0 with Shift");
     dl->PopClipRect();
 
     // Tilt angles against the target's.
@@ -104,18 +109,35 @@ class DeviceView final : public Panel {
     ImGui::EndGroup();
   }
 
-  // The live body (at −x when there is a target) and the target's ghost (at +x).
-  static DeviceScene deviceScene(const std::optional<Vec3>& live, const std::optional<int>& next) {
+  // The pose drawn for the live direction (body frame): the simulator's own pose in the hand,
+  // as measured; for a real sensor the last pose turned by the smallest turn that matches the
+  // new direction, so that the picture never swings about the vertical by itself.
+  void followPose(const Vec3& live, const HandInput& hand) {
+    if (hand.held || hand.touring)
+      shown_ = ghostPose(hand.pose, live);
+    else if (!has_shown_)
+      shown_ = Eigen::Quaterniond(bodyToWorldFromGravity(live));
+    else
+      shown_ = ghostPose(shown_, live);
+    has_shown_ = true;
+  }
+
+  // The live body (at −x when there is a target) and the target's ghost (at +x): the same body
+  // turned by the smallest turn that brings gravity to the target's direction.
+  static DeviceScene deviceScene(const std::optional<Eigen::Quaterniond>& live,
+                                 const std::optional<int>& next) {
     DeviceScene scene;
     if (live) {
       BodyInstance b;
-      b.body_to_world = bodyToWorldFromGravity(*live);
+      b.body_to_world = live->toRotationMatrix();
       b.position = Vec3(next ? -kBodySpacing : 0.0, 0, 0);
       scene.bodies.push_back(b);
     }
     if (next) {
+      const Vec3& target = icosahedronTargets()[*next];
       BodyInstance g;
-      g.body_to_world = bodyToWorldFromGravity(icosahedronTargets()[*next]);
+      g.body_to_world =
+          live ? ghostPose(*live, target).toRotationMatrix() : bodyToWorldFromGravity(target);
       g.position = Vec3(live ? kBodySpacing : 0.0, 0, 0);
       g.colour = {0.30f, 0.72f, 1.0f};
       g.alpha = 0.38f;
@@ -124,17 +146,52 @@ class DeviceView final : public Panel {
     return scene;
   }
 
-  // The simulated sensor is held by the user: dragging the picture turns it (an arcball
-  // centred on the live body), as a hand turns a real one. The drag goes to state.hand.
-  static void readDrag(const DeviceScene& scene, const glm::mat4& vp, ImVec2 origin, ImVec2 size,
-                       bool has_target, AppState& state) {
-    HandInput& hand = state.hand;
+  // The arcball: centred on the live body, with the camera the drag turns it in.
+  static void placeArcball(const DeviceScene& scene, const glm::mat4& vp, ImVec2 origin,
+                           ImVec2 size, bool has_target, HandInput& hand) {
     const Vec3 live_at(has_target ? -kBodySpacing : 0.0, 0, 0);
     const ScreenPoint c = projectPoint(vp, live_at, size.x, size.y);
     hand.centre = {origin.x + c.x, origin.y + c.y};
     hand.radius = 0.42 * std::min<double>(size.y, has_target ? size.x * 0.5 : size.x);
     hand.world_to_camera = lookAtRotation(Vec3(scene.eye.x, scene.eye.y, scene.eye.z),
                                           Vec3(scene.look_at.x, scene.look_at.y, scene.look_at.z));
+  }
+
+  // The practice aid: an arrow from the sensor's centre along the drag that turns it nearest
+  // to the target, with the angle to go (traced as "device_guide" for the end-to-end test).
+  void drawGuide(int target, double tolerance_deg, bool holdable, AppState& state) const {
+    const HandInput& hand = state.hand;
+    const TurnGuide g = turnGuide(shown_, icosahedronTargets()[static_cast<std::size_t>(target)],
+                                  hand.centre, hand.radius, hand.world_to_camera);
+    char text[160];
+    std::snprintf(text, sizeof text, "target %d angle %.2f from %.1f %.1f to %.1f %.1f after %.2f",
+                  target + 1, g.angle_deg, g.from.x, g.from.y, g.to.x, g.to.y, g.after_deg);
+    state.texts.emplace_back("device_guide", text);
+    if (g.angle_deg <= tolerance_deg) return;
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const float sc = state.scale;
+    const ImVec2 a(static_cast<float>(g.from.x), static_cast<float>(g.from.y));
+    const ImVec2 b(static_cast<float>(g.to.x), static_cast<float>(g.to.y));
+    const float len = std::hypot(b.x - a.x, b.y - a.y);
+    if (len < 4 * sc) return;
+    const ImU32 colour = IM_COL32(255, 200, 80, 230);
+    dl->AddLine(a, b, colour, 3.0f * sc);
+    const ImVec2 u((b.x - a.x) / len, (b.y - a.y) / len);
+    const float head = 12 * sc;
+    dl->AddTriangleFilled(
+        b, ImVec2(b.x - u.x * head - u.y * head * 0.5f, b.y - u.y * head + u.x * head * 0.5f),
+        ImVec2(b.x - u.x * head + u.y * head * 0.5f, b.y - u.y * head - u.x * head * 0.5f), colour);
+    std::snprintf(text, sizeof text,
+                  holdable ? "%.0f\xc2\xb0 to go: drag along the arrow"
+                           : "%.0f\xc2\xb0 to go: turn it as the arrow drags it",
+                  g.angle_deg);
+    dl->AddText(ImVec2(b.x + 8 * sc, b.y - 8 * sc), colour, text);
+  }
+
+  // The simulated sensor is held by the user: dragging the picture turns it (the arcball of
+  // placeArcball), as a hand turns a real one. The drag goes to state.hand.
+  static void readDrag(AppState& state) {
+    HandInput& hand = state.hand;
     const ImVec2 mouse = ImGui::GetIO().MousePos;
     hand.now = {mouse.x, mouse.y};
     if (ImGui::IsItemActivated()) {
@@ -214,6 +271,8 @@ class DeviceView final : public Panel {
   }
 
   Renderer& renderer_;
+  Eigen::Quaterniond shown_ = Eigen::Quaterniond::Identity();  ///< the live body's pose drawn
+  bool has_shown_ = false;
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <imgui.h>
 
 #include "ui/control/app_state.hpp"
+#include "ui/scene/held_sensor.hpp"
 
 namespace icocal::ui {
 
@@ -24,7 +25,8 @@ void collectShortcuts(AppState& state) {
   }
   for (Action a : actionsForKeys(presses, io.WantTextInput)) state.request(a);
 
-  // Fine turns of the simulated sensor held by hand: 1° a press (5° with Shift), repeating.
+  // Turns of the simulated sensor held by hand: kKeyStepDeg a press (kFineKeyStepDeg with
+  // Shift), repeating.
   state.hand.turns.clear();
   if (!state.hand.held && !state.hand.touring) return;
   if (io.WantTextInput || io.KeyCtrl) return;
@@ -34,7 +36,7 @@ void collectShortcuts(AppState& state) {
       {GLFW_KEY_PAGE_UP, TurnKey::kPageUp}, {GLFW_KEY_PAGE_DOWN, TurnKey::kPageDown}};
   for (const auto& [key, turn] : kTurnKeys)
     if (ImGui::IsKeyPressed(key, /*repeat=*/true))
-      state.hand.turns.emplace_back(turn, io.KeyShift ? 5.0 : 1.0);
+      state.hand.turns.emplace_back(turn, io.KeyShift ? kFineKeyStepDeg : kKeyStepDeg);
 }
 
 }  // namespace icocal::ui

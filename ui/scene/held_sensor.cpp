@@ -36,12 +36,8 @@ HeldSensor::HeldSensor(const TremorOptions& tremor) : tremor_(tremor) {
   }
 }
 
-Eigen::Quaterniond HeldSensor::shownPose() const {
-  return Eigen::Quaterniond(bodyToWorldFromGravity(gravityBody()));
-}
-
 void HeldSensor::turn(const Eigen::Quaterniond& world_rotation) {
-  hand_ = (world_rotation * shownPose()).normalized();
+  hand_ = (world_rotation * hand_).normalized();
 }
 
 Eigen::Quaterniond HeldSensor::at(double t) const {
@@ -63,11 +59,9 @@ Eigen::Quaterniond arcballRotation(const ViewPoint& from, const ViewPoint& to,
                                    const Mat3& world_to_camera) {
   if (!(radius > 0.0)) return Eigen::Quaterniond::Identity();
   const Vec3 a = ballPoint(from, centre, radius), b = ballPoint(to, centre, radius);
-  // Twice the arc from a to b: q = (a·b, a×b) is the rotation by 2∠(a, b) about a×b.
-  Eigen::Quaterniond q(a.dot(b), 0, 0, 0);
-  q.vec() = a.cross(b);
-  if (q.norm() < 1e-12) return Eigen::Quaterniond::Identity();
-  q.normalize();
+  // The rotation by the arc from a to b about a×b: the point grabbed stays under the pointer.
+  const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(a, b);
+  if (!q.coeffs().allFinite()) return Eigen::Quaterniond::Identity();
   // From camera coordinates to the world: R_wc q R_cw.
   const Eigen::Quaterniond cam(world_to_camera);
   return (cam.inverse() * q * cam).normalized();

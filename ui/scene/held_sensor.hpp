@@ -31,10 +31,9 @@ class HeldSensor {
   void setHand(const Eigen::Quaterniond& body_to_world) { hand_ = body_to_world.normalized(); }
   /// The specific force the sensor feels in the hand's pose (body frame, unit).
   Vec3 gravityBody() const { return hand_.inverse() * Vec3::UnitZ(); }
-  /// The pose as the device view draws it: the smallest rotation that takes the measured
-  /// gravity to world +z (turns about the vertical change nothing an accelerometer feels).
-  Eigen::Quaterniond shownPose() const;
-  /// Turns the sensor as drawn by `world_rotation` (a rotation in the world frame).
+  /// Turns the sensor by `world_rotation` (a rotation in the world frame). The device view
+  /// draws this pose, so a drag turns what the user sees (a turn about the vertical too, which
+  /// changes nothing an accelerometer feels but keeps the picture where the hand left it).
   void turn(const Eigen::Quaterniond& world_rotation);
   /// The pose at stream time t (s), with tremor.
   Eigen::Quaterniond at(double t) const;
@@ -51,11 +50,13 @@ struct ViewPoint {
   double x = 0.0, y = 0.0;
 };
 
-/// Shoemake's arcball: the rotation, in the world frame, that a drag from `from` to `to`
-/// gives on a ball of `radius` pixels centred at `centre`, for a camera whose rotation takes
-/// world vectors into camera coordinates (x right, y up, z towards the viewer). Points
-/// outside the ball turn about the viewing axis. The angle is twice the arc between the
-/// ball points, so a drag from the centre to the rim is a half turn.
+/// An arcball that follows the pointer: the rotation, in the world frame, that a drag from
+/// `from` to `to` gives on a ball of `radius` pixels centred at `centre`, for a camera whose
+/// rotation takes world vectors into camera coordinates (x right, y up, z towards the viewer).
+/// The point of the ball under the pointer at the press stays under it: a drag from the
+/// centre by d pixels turns by asin(d / radius) about the screen axis across the drag, so a
+/// drag from the centre to the rim is a quarter turn. Points outside the ball lie on its rim,
+/// where a drag around the centre rolls about the viewing axis by the angle swept.
 Eigen::Quaterniond arcballRotation(const ViewPoint& from, const ViewPoint& to,
                                    const ViewPoint& centre, double radius,
                                    const Mat3& world_to_camera);
@@ -65,6 +66,9 @@ Mat3 lookAtRotation(const Vec3& eye, const Vec3& target);
 
 /// Which way a key turns the sensor (fine turns).
 enum class TurnKey { kLeft, kRight, kUp, kDown, kPageUp, kPageDown };
+/// Degrees of one key press, and of one with Shift held (fine): the Device view shows both.
+inline constexpr double kKeyStepDeg = 5.0;
+inline constexpr double kFineKeyStepDeg = 1.0;
 /// The world rotation of one key press: Left/Right roll in the picture (about the viewing
 /// axis), Up/Down tilt about its horizontal, PgUp/PgDn turn about its vertical; `step_deg`
 /// per press.
