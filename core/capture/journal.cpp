@@ -311,7 +311,7 @@ json toJson(const SessionOptions& o) {
                 {"onset_trim_s", s.onset_trim_s}}},
               {"mode", toString(o.mode)},
               {"target_tolerance_deg", o.target_tolerance_deg},
-              {"uncalibrated_tolerance_deg", o.uncalibrated_tolerance_deg},
+              {"rearm_turn_deg", o.rearm_turn_deg},
               {"fit",
                {{"method", toString(o.fit.method)},
                 {"max_iterations", o.fit.max_iterations},
@@ -357,8 +357,9 @@ Result<SessionOptions> sessionOptionsFromJson(const json& j) {
       {s, "settings.stillness.", "max_gap_s", o.stillness.max_gap_s, 0.0, 3600.0, true},
       {s, "settings.stillness.", "onset_trim_s", o.stillness.onset_trim_s, 0.0, 60.0, false},
       {j, "settings.", "target_tolerance_deg", o.target_tolerance_deg, 0.0, 180.0, true},
-      {j, "settings.", "uncalibrated_tolerance_deg", o.uncalibrated_tolerance_deg, 0.0, 180.0,
-       true},
+      // Older journals also hold "uncalibrated_tolerance_deg": before the fit, the direction is
+      // now aimed (core/model/aim.hpp) and the one tolerance above applies; the key is ignored.
+      {j, "settings.", "rearm_turn_deg", o.rearm_turn_deg, 0.0, 180.0, true},
       {f, "settings.fit.", "tolerance", o.fit.tolerance, 0.0, 1.0, true},
       {f, "settings.fit.", "fallback_sigma_g", o.fit.fallback_sigma_g, 0.0, 1.0, true},
       {f, "settings.fit.", "pose_model_error_g", o.fit.pose_model_error_g, 0.0, 0.1, false},

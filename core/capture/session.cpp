@@ -71,6 +71,24 @@ Nearest nearestTarget(const Vec3& direction) {
   return best;
 }
 
+// What the Capture panel says under the gauge about the pose at hand ("" when nothing).
+std::string captureHint(const SessionSnapshot& s, const Nearest& nearest, StillState state,
+                        bool run_captured) {
+  const bool still = state == StillState::kStill || state == StillState::kHolding;
+  const bool captured = s.target_captured[static_cast<std::size_t>(nearest.target)];
+  if (s.within_tolerance && captured && !run_captured)
+    return targetName(nearest.target) + " is already captured: retake it to replace it.";
+  if (s.within_tolerance && s.awaiting_turn && !run_captured && still)
+    return "Waiting for a turn: this hold is not captured automatically (it was just captured "
+           "or undone, or the sensor has not moved since the start). Turn the sensor, or press "
+           "Space to capture it here.";
+  if (!s.within_tolerance && still)
+    return "Not at a target: the nearest is " + targetName(nearest.target) + ", " +
+           format("%.1f°", nearest.angle_deg) + " away; a pose is captured within " +
+           format("%.0f°", s.tolerance_deg) + " (F captures a free pose here).";
+  return std::string();
+}
+
 }  // namespace
 
 std::string_view toString(CaptureMode m) {
@@ -203,18 +221,15 @@ bool Session::feed(const Sample& sample) {
   ++received_;
   const StillEvent event = detector_.push(sample);
   if (options_.mode != CaptureMode::kAuto) return false;
+  watchTurn();
+  if (awaiting_turn_) return false;
   if (detector_.status().state != StillState::kStill || detector_.runCaptured()) return false;
   // Checked when the hold is reached, and again while still if the poses changed (a retake
   // or undo during the hold, a new fit that moves the calibrated direction).
   if (event != StillEvent::kHoldReached && checked_revision_ == snapshot_.revision) return false;
   checked_revision_ = snapshot_.revision;
-  const Vec3 v = detector_.status().window_mean_g;
-  const bool calibrated = snapshot_.fit.has_value();
-  const Vec3 direction = calibrated ? snapshot_.fit->calibration.apply(v) : v;
-  const Nearest nearest = nearestTarget(direction);
-  const double tolerance =
-      calibrated ? options_.target_tolerance_deg : options_.uncalibrated_tolerance_deg;
-  if (nearest.angle_deg > tolerance) return false;
+  const Nearest nearest = nearestTarget(aimed(detector_.status().window_mean_g));
+  if (nearest.angle_deg > options_.target_tolerance_deg) return false;
   if (snapshot_.target_captured[static_cast<std::size_t>(nearest.target)]) return false;
   Observation o = detector_.currentRun();
   o.target = nearest.target;
@@ -229,7 +244,7 @@ int Session::feed(std::span<const Sample> samples) {
   return captures;
 }
 
-Result<std::size_t> Session::captureNow() {
+Result<Observation> Session::stillRun() const {
   const StillnessStatus& st = detector_.status();
   if (st.state != StillState::kStill) {
     if (st.state == StillState::kHolding) {
@@ -242,24 +257,65 @@ Result<std::size_t> Session::captureNow() {
   if (detector_.runCaptured()) {
     return Error{"This hold is already captured: move to the next pose."};
   }
-  Observation o = detector_.currentRun();
-  const bool calibrated = snapshot_.fit.has_value();
-  const Vec3 direction = calibrated ? snapshot_.fit->calibration.apply(o.mean) : o.mean;
-  const Nearest nearest = nearestTarget(direction);
-  const double tolerance =
-      calibrated ? options_.target_tolerance_deg : options_.uncalibrated_tolerance_deg;
-  if (nearest.angle_deg <= tolerance) {
-    if (snapshot_.target_captured[static_cast<std::size_t>(nearest.target)]) {
-      return Error{targetName(nearest.target) + " is already captured: retake it to replace it."};
-    }
-    o.target = nearest.target;
+  return detector_.currentRun();
+}
+
+Result<std::size_t> Session::captureNow() {
+  auto run = stillRun();
+  if (!run) return run.error();
+  Observation o = *run;
+  const Nearest nearest = nearestTarget(aimed(o.mean));
+  if (nearest.angle_deg > options_.target_tolerance_deg) {
+    return Error{"Not at a target: the nearest is " + targetName(nearest.target) + ", " +
+                 format("%.1f° away", nearest.angle_deg) + " (a pose is captured within " +
+                 format("%.0f°", options_.target_tolerance_deg) +
+                 " of its target). Turn closer, or press F to capture a free pose here."};
   }
+  if (snapshot_.target_captured[static_cast<std::size_t>(nearest.target)]) {
+    return Error{targetName(nearest.target) + " is already captured: retake it to replace it."};
+  }
+  o.target = nearest.target;
   markRunCaptured();
   return capture(o);
 }
 
+Result<std::size_t> Session::captureFree() {
+  auto run = stillRun();
+  if (!run) return run.error();
+  Observation o = *run;
+  o.target = kFreePose;
+  markRunCaptured();
+  return capture(o);
+}
+
+Vec3 Session::aimed(const Vec3& v) const {
+  return snapshot_.fit ? snapshot_.fit->calibration.apply(v) : v;
+}
+
+void Session::awaitTurn() {
+  awaiting_turn_ = true;
+  turn_from_.reset();
+  const StillnessStatus& st = detector_.status();
+  if (st.has_reading && st.window_mean_g.norm() > 0.0) turn_from_ = st.window_mean_g.normalized();
+}
+
+void Session::watchTurn() {
+  if (!awaiting_turn_) return;
+  const StillnessStatus& st = detector_.status();
+  // The window's mean, not the last sample: a spike of noise is not a turn.
+  const Vec3& mean = st.window_mean_g;
+  if (!st.has_reading || !(mean.norm() > 0.0) || !mean.allFinite()) return;
+  const Vec3 now = mean.normalized();
+  if (!turn_from_) {
+    turn_from_ = now;  // the first reading: where the sensor was put down
+    return;
+  }
+  if (angleDeg(now, *turn_from_) >= options_.rearm_turn_deg) awaiting_turn_ = false;
+}
+
 void Session::markRunCaptured() {
   detector_.markCaptured();
+  awaitTurn();
   run_capture_ = observations_.size();  // the index capture() is about to give the pose
 }
 
@@ -280,6 +336,7 @@ Status Session::undo() {
   observations_.pop_back();
   removed(observations_.size());
   const Status st = record(JournalOp::kUndo, nullptr, kFreePose);
+  awaitTurn();
   recompute();
   return st;
 }
@@ -293,6 +350,7 @@ Status Session::retake(int target) {
   observations_.erase(observations_.begin() + static_cast<std::ptrdiff_t>(*i));
   removed(static_cast<std::size_t>(*i));
   const Status st = record(JournalOp::kRetake, nullptr, target);
+  awaitTurn();
   recompute();
   return st;
 }
@@ -302,6 +360,7 @@ Status Session::clear() {
   run_capture_.reset();
   if (detector_.runCaptured()) detector_.releaseCapture();
   const Status st = record(JournalOp::kClear, nullptr, kFreePose);
+  awaitTurn();
   recompute();
   return st;
 }
@@ -443,8 +502,7 @@ void Session::reportPoses() {
   for (const Observation& o : observations_) {
     PoseReport p;
     p.observation = o;
-    const Vec3 a = s.fit ? s.fit->calibration.apply(o.mean) : o.mean;
-    p.direction = a.normalized();
+    p.direction = aimed(o.mean).normalized();
     if (o.target != kFreePose) {
       p.target_angle_deg =
           angleDeg(p.direction, icosahedronTargets()[static_cast<std::size_t>(o.target)]);
@@ -458,8 +516,7 @@ void Session::reportPoses() {
   std::size_t fitted = s.poses.size();
   if (recording_) {
     for (const Observation& o : recording_->bouts) {
-      const Vec3 a = s.fit ? s.fit->calibration.apply(o.mean) : o.mean;
-      s.recording_directions.push_back(a.normalized());
+      s.recording_directions.push_back(aimed(o.mean).normalized());
       if (!s.fit) continue;
       const double r = geometricResidual(s.fit->calibration, o.mean) * 1000.0;
       sum_sq += r * r;
@@ -521,9 +578,10 @@ void Session::judge() {
     for (std::size_t i = 0; i < s.poses.size(); ++i) {
       const PoseReport& p = s.poses[i];
       if (p.target_angle_deg > options_.target_tolerance_deg) {
-        far += (far.empty() ? "" : ", ") + std::to_string(i + 1) + " (" +
-               format("%.0f°", p.target_angle_deg) + " from " + targetName(p.observation.target) +
-               ")";
+        // Named by target, the one numbering of the app (a pose index shifts when one is
+        // removed).
+        far += (far.empty() ? "" : ", ") + targetName(p.observation.target) + " (" +
+               format("%.0f°", p.target_angle_deg) + " off)";
       }
     }
     for (std::string& msg : v.reasons) {
@@ -757,8 +815,8 @@ void Session::refreshLive() {
   s.capture_hint.clear();
   s.has_live_direction = s.stillness.has_reading;
   s.live_calibrated = s.fit.has_value();
-  s.tolerance_deg =
-      s.live_calibrated ? options_.target_tolerance_deg : options_.uncalibrated_tolerance_deg;
+  s.tolerance_deg = options_.target_tolerance_deg;
+  s.awaiting_turn = options_.mode == CaptureMode::kAuto && awaiting_turn_;
   if (!s.has_live_direction) {
     s.nearest_angle_deg = NAN;
     s.within_tolerance = false;
@@ -766,8 +824,7 @@ void Session::refreshLive() {
   }
   const bool window_valid =
       state != StillState::kSaturated && state != StillState::kGap && state != StillState::kNoData;
-  const Vec3 v = window_valid ? s.stillness.window_mean_g : s.stillness.last_g;
-  const Vec3 a = s.live_calibrated ? s.fit->calibration.apply(v) : v;
+  const Vec3 a = aimed(window_valid ? s.stillness.window_mean_g : s.stillness.last_g);
   if (!(a.norm() > 0.0) || !a.allFinite()) {
     s.has_live_direction = false;
     return;
@@ -777,15 +834,7 @@ void Session::refreshLive() {
   s.nearest_target = nearest.target;
   s.nearest_angle_deg = nearest.angle_deg;
   s.within_tolerance = nearest.angle_deg <= s.tolerance_deg;
-  const bool captured = s.target_captured[static_cast<std::size_t>(nearest.target)];
-  if (s.within_tolerance && captured && !detector_.runCaptured()) {
-    s.capture_hint = targetName(nearest.target) + " is already captured: retake it to replace it.";
-  } else if (!s.within_tolerance &&
-             (state == StillState::kStill || state == StillState::kHolding)) {
-    s.capture_hint = "Not at a target: the nearest is " + targetName(nearest.target) + ", " +
-                     format("%.0f°", nearest.angle_deg) + " away (tolerance " +
-                     format("%.0f°).", s.tolerance_deg);
-  }
+  s.capture_hint = captureHint(s, nearest, state, detector_.runCaptured());
 }
 
 const SessionSnapshot& Session::snapshot() {

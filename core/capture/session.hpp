@@ -73,11 +73,16 @@ FitJudgement judgeFit(const FitResult& fit, double residual_rms_mg,
 struct SessionOptions {
   StillnessOptions stillness;
   CaptureMode mode = CaptureMode::kAuto;
-  /// Largest angle between the calibrated live direction and a target for auto-capture (°).
+  /// Largest angle between the live direction and a target at which a pose is captured as
+  /// that target, from the first pose to the last (°). 12 poses within 10° of their targets
+  /// keep the design's D-efficiency above 93 % in 95 % of tours, within 15° above 86 %
+  /// (docs/capture.md). Before the fit it applies to the uncalibrated direction.
   double target_tolerance_deg = 10.0;
-  /// The same before the first fit, on the uncalibrated direction: datasheet offsets and
-  /// sensitivities alone can tilt it by up to ~20° (°).
-  double uncalibrated_tolerance_deg = 25.0;
+  /// After a capture, an undo, a retake or a clear, and at the start, auto-capture waits until
+  /// the sensor has turned by this much (°): a hold already captured, or a sensor lying where
+  /// it was put down, is not taken (again) until the user turns it. More than a hand's tremor
+  /// (~0.1°) and the noise of the direction, far less than the 63.4° between targets.
+  double rearm_turn_deg = 5.0;
   /// Geometric (from the closed form) by default, with the documented per-pose model error
   /// of a MEMS part (kDefaultPoseModelErrorG) unless the device profile gives its own.
   FitOptions fit = [] {
@@ -203,12 +208,14 @@ struct SessionSnapshot {
   std::string not_still_reason;  ///< "moving", "saturated", "gap in data", … ("" when still)
   bool has_live_direction = false;
   Vec3 live_direction = Vec3::UnitZ();  ///< unit, calibrated once there is a fit
-  bool live_calibrated = false;
-  int nearest_target = 0;          ///< of the live direction
-  double nearest_angle_deg = NAN;  ///< angle from the live direction to it (°)
-  bool within_tolerance = false;   ///< nearest_angle_deg ≤ the tolerance in use
-  double tolerance_deg = 0.0;      ///< the tolerance in use (calibrated or not)
-  std::string capture_hint;        ///< e.g. "target 4 already captured: retake to replace"
+  bool live_calibrated = false;         ///< by the fit
+  int nearest_target = 0;               ///< of the live direction
+  double nearest_angle_deg = NAN;       ///< angle from the live direction to it (°)
+  bool within_tolerance = false;        ///< nearest_angle_deg ≤ tolerance_deg
+  double tolerance_deg = 0.0;           ///< SessionOptions::target_tolerance_deg
+  /// Auto-capture is waiting for the sensor to turn (after a capture, an undo, at the start).
+  bool awaiting_turn = false;
+  std::string capture_hint;  ///< e.g. "target 4 already captured: retake to replace"
   SampleCounters samples;
   std::string journal_path;   ///< empty when not journaling
   std::string journal_error;  ///< last journal write failure ("" when fine)
@@ -239,10 +246,14 @@ class Session {
   /// Feeds many samples; returns how many captures they caused.
   int feed(std::span<const Sample> samples);
 
-  /// Manual capture of the current still run: at the nearest target when within tolerance
-  /// and not yet captured, else a free pose. Refuses when not still, or when the nearest
-  /// target is already captured (retake it first). Returns the index of the new pose.
+  /// Manual capture of the current still run at the nearest target, when within the tolerance
+  /// and not yet captured. Refuses when not still, when no target is within the tolerance (the
+  /// error names the nearest and how far it is; captureFree() takes a free pose), or when the
+  /// nearest target is already captured (retake it first). Returns the index of the new pose.
   Result<std::size_t> captureNow();
+  /// Captures the current still run as a free pose, wherever it is (refuses when not still or
+  /// when the hold is captured already).
+  Result<std::size_t> captureFree();
   /// Adds an observation from elsewhere (a file, a test), journaled like a capture.
   Result<std::size_t> addObservation(const Observation& observation);
   /// Removes the last captured pose.
@@ -287,6 +298,14 @@ class Session {
   std::optional<int> capturedIndexOf(int target) const;
   void markRunCaptured();
   void removed(std::size_t index);
+  /// The still run at hand as an observation, or why it cannot be captured now.
+  Result<Observation> stillRun() const;
+  /// The direction of a reading v (g) as the session knows it: calibrated by the fit, else v.
+  Vec3 aimed(const Vec3& v) const;
+  /// Auto-capture waits for a turn from the direction at hand (a capture, an undo, a start).
+  void awaitTurn();
+  /// Re-arms auto-capture once the direction has turned by rearm_turn_deg from turn_from_.
+  void watchTurn();
 
   SensorIdentity device_;
   SessionOptions options_;
@@ -299,6 +318,8 @@ class Session {
   std::uint64_t received_ = 0;
   std::uint64_t checked_revision_ = 0;      // poses revision at the last auto-capture check
   std::optional<std::size_t> run_capture_;  // index of the pose taken from the current run
+  bool awaiting_turn_ = true;               // auto-capture waits for a turn (awaitTurn)
+  std::optional<Vec3> turn_from_;           // the direction the turn is measured from
 };
 
 }  // namespace icocal

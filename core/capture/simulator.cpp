@@ -120,6 +120,15 @@ Eigen::Quaterniond SimulatedTour::orientationFor(const Vec3& d) {
   return Eigen::Quaterniond::FromTwoVectors(d.normalized(), Vec3::UnitZ());
 }
 
+// The unit specific force whose uncalibrated reading v points along `u`: v = λu with
+// |S (v + O)| = 1, the positive root of |Su|² λ² + 2 (Su)·(SO) λ + |SO|² − 1 = 0.
+Vec3 specificForceReadingAlong(const Calibration& truth, const Vec3& u) {
+  const Vec3 su = truth.S * u.normalized(), so = truth.S * truth.O;
+  const double a = su.squaredNorm(), b = 2.0 * su.dot(so), c = so.squaredNorm() - 1.0;
+  const double lambda = (-b + std::sqrt(b * b - 4.0 * a * c)) / (2.0 * a);
+  return truth.apply(lambda * u.normalized()).normalized();
+}
+
 SimulatedTour::SimulatedTour(SimulatedSensor sensor, TourOptions options)
     : sensor_(std::move(sensor)),
       options_(std::move(options)),
@@ -146,7 +155,9 @@ SimulatedTour::SimulatedTour(SimulatedSensor sensor, TourOptions options)
     Vec3 axis = Vec3(gauss(rng_), gauss(rng_), gauss(rng_)).cross(x);
     if (axis.norm() < 1e-9) axis = x.unitOrthogonal();
     const double angle = options_.tilt_error_deg * unit(rng_) * std::numbers::pi / 180.0;
-    const Vec3 held = Eigen::AngleAxisd(angle, axis.normalized()) * x;
+    Vec3 held = Eigen::AngleAxisd(angle, axis.normalized()) * x;
+    if (static_cast<int>(held_.size()) < options_.aim_uncalibrated_first)
+      held = specificForceReadingAlong(sensor_.truth, held);
     held_.push_back(held);
     // Turn the body the shortest way from the previous direction to this one, so the slerp
     // between holds moves gravity along a great circle (q'⁻¹·up = R·q⁻¹·up = R·d = held).

@@ -95,6 +95,11 @@ Observation simulatedPose(const SimulatedSensor& sensor, const Vec3& gravity_bod
                           std::size_t samples, double rate_hz, std::mt19937_64& rng,
                           double bias_g = 0.0);
 
+/// The unit specific force (body frame) at which a sensor with calibration `truth` reads along
+/// `u` (its uncalibrated reading's direction is u): where a person holds it when the screen
+/// shows the uncalibrated direction at u.
+Vec3 specificForceReadingAlong(const Calibration& truth, const Vec3& u);
+
 /// How a simulated tour is played.
 struct TourOptions {
   std::vector<int> order;                ///< target indices to visit; empty: 0, 1, …, 11
@@ -111,7 +116,11 @@ struct TourOptions {
   double dropout_probability = 0;        ///< chance a sample is lost (the next one flags the gap)
   bool endless = false;                  ///< after the last hold, keep holding it forever
   Vec3 start_direction = Vec3::UnitZ();  ///< specific force before the first move (flat)
-  std::uint64_t seed = 1;                ///< noise, tilt errors and dropouts
+  /// The first this-many holds are aimed as a person aims them before the app knows the
+  /// sensor's offsets (its fit from 9 poses on calibrates the direction): the uncalibrated
+  /// reading, not the true specific force, points at the target. 0: every hold at the truth.
+  int aim_uncalibrated_first = 0;
+  std::uint64_t seed = 1;  ///< noise, tilt errors and dropouts
 };
 
 /// A sample stream of a person turning the sensor through the targets: smooth motion

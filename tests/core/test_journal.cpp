@@ -201,7 +201,7 @@ TEST(JournalJson, EveryFieldIsRangeCheckedAndNamed) {
   const std::pair<const char*, const char*> bad[] = {
       {"/fit/fallback_sigma_g", "settings.fit.fallback_sigma_g"},
       {"/target_tolerance_deg", "settings.target_tolerance_deg"},
-      {"/uncalibrated_tolerance_deg", "settings.uncalibrated_tolerance_deg"},
+      {"/rearm_turn_deg", "settings.rearm_turn_deg"},
       {"/stillness/max_sd_g", "settings.stillness.max_sd_g"},
       {"/stillness/max_gap_s", "settings.stillness.max_gap_s"},
       {"/verdict/outlier_family_alpha", "settings.verdict.outlier_family_alpha"},
@@ -239,6 +239,8 @@ TEST_F(JournalTest, ReopeningRestoresTheSessionExactly) {
   const auto sensor = SimulatedSensor::adxl345(31);
   TourOptions options;
   options.seed = 32;
+  options.order = {3, 8, 0, 11, 5, 6, 1, 10, 4, 9, 2, 7};  // spread out, as the app asks
+  options.aim_uncalibrated_first = 9;  // as a person aims before the app knows the offsets
   SimulatedTour tour(sensor, options);
   Session session(simulatedIdentity(sensor));
   const std::string file = path("s.jsonl");
@@ -576,6 +578,7 @@ TEST_F(JournalTest, ADamagedOrForeignFileIsRefusedWithTheLine) {
   const auto sensor = SimulatedSensor::adxl345(41);
   TourOptions options;
   options.seed = 42;
+  options.aim_uncalibrated_first = 9;  // as a person aims before the app knows the offsets
   SimulatedTour tour(sensor, options);
   Session session(simulatedIdentity(sensor));
   if (!session.startJournal(file)) _exit(3);

@@ -3,9 +3,11 @@
 // manual capture, outliers, and rejected samples reported.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 
 #include <Eigen/Geometry>
 
@@ -38,6 +40,9 @@ TEST_P(SessionTour, CapturesTwelvePosesAndRecoversTheTruthWithinThreeStandardErr
   options.seed = seed + 100;
   options.tilt_error_deg = 4.0;
   options.order = {3, 8, 0, 11, 5, 6, 1, 10, 4, 9, 2, 7};  // not the table's order
+  // As a person aims: the first nine on the uncalibrated direction (the app calibrates it from
+  // the fit at nine poses on), so those lie off their targets by the sensor's errors.
+  options.aim_uncalibrated_first = 9;
   SimulatedTour tour(sensor, options);
   Session session(identityOf(sensor));
   EXPECT_EQ(play(session, tour), 12);
@@ -45,7 +50,7 @@ TEST_P(SessionTour, CapturesTwelvePosesAndRecoversTheTruthWithinThreeStandardErr
   ASSERT_EQ(snap.poses.size(), 12u);
   for (std::size_t k = 0; k < 12; ++k) {
     EXPECT_EQ(snap.poses[k].observation.target, options.order[k]);
-    EXPECT_LT(snap.poses[k].target_angle_deg, 4.5);
+    EXPECT_LT(snap.poses[k].target_angle_deg, k < 9 ? 20.0 : 5.0) << k;
     EXPECT_FALSE(snap.poses[k].outlier) << k;
     EXPECT_TRUE(std::isfinite(snap.poses[k].loo_residual_mg));
   }
@@ -63,7 +68,7 @@ TEST_P(SessionTour, CapturesTwelvePosesAndRecoversTheTruthWithinThreeStandardErr
         << kParameterNames[k] << " seed " << seed << ": " << estimate[k] << " vs " << truth[k]
         << " ± " << se;
   }
-  EXPECT_GT(snap.fit->design.d_efficiency, 0.98);
+  EXPECT_GT(snap.fit->design.d_efficiency, 0.95);
   EXPECT_LT(snap.residual_rms_mg, 1.5);
   EXPECT_TRUE(snap.verdict.good_enough);
   ASSERT_FALSE(snap.verdict.reasons.empty());
@@ -79,6 +84,7 @@ INSTANTIATE_TEST_SUITE_P(Seeds, SessionTour, ::testing::Values(1, 2, 3, 4, 5, 6)
 TEST(Session, BeforeRankNineOnlyCoverageAndTheTargetsStillNeeded) {
   const auto sensor = SimulatedSensor::adxl345(7);
   TourOptions options;
+  options.aim_uncalibrated_first = 9;  // as a person aims before the app knows the offsets
   options.order = {0, 1, 2, 3, 4};
   SimulatedTour tour(sensor, options);
   Session session(identityOf(sensor));
@@ -105,6 +111,7 @@ TEST(Session, NinePosesFitExactlyAndAreNotJudgedGoodEnough) {
   // nothing, and the verdict asks for another pose. Whichever nine, even rank-9 ones.
   const auto sensor = SimulatedSensor::adxl345(3);
   TourOptions options;
+  options.aim_uncalibrated_first = 9;  // as a person aims before the fit
   options.order = {0, 1, 2, 3, 4, 5, 6, 7, 8};
   SimulatedTour tour(sensor, options);
   SessionOptions all_nine;
@@ -144,6 +151,7 @@ TEST(Session, NinePosesFitExactlyAndAreNotJudgedGoodEnough) {
 TEST(Session, ATargetIsCapturedOnceUntilRetakenAndUndoAndClearWork) {
   const auto sensor = SimulatedSensor::adxl345(8);
   TourOptions options;
+  options.aim_uncalibrated_first = 9;  // as a person aims before the app knows the offsets
   options.order = {3, 5, 3};
   options.seed = 9;
   SimulatedTour tour(sensor, options);
@@ -176,88 +184,145 @@ TEST(Session, ATargetIsCapturedOnceUntilRetakenAndUndoAndClearWork) {
   EXPECT_FALSE(session.undo());
 }
 
-TEST(Session, ManualCaptureTakesTheStillWindowAnywhere) {
+// Where a person holds the sensor when the app shows its direction at `shown`: before the fit
+// and the aim the app can only show the uncalibrated direction, and a person aligns what the
+// screen shows, not what is true.
+Vec3 heldWhereShown(const Calibration& truth, const Vec3& shown) {
+  return specificForceReadingAlong(truth, shown);
+}
+
+// Feeds `seconds` of the sensor held still at true direction d; returns the captures.
+int hold(Session& session, const SimulatedSensor& sensor, const Vec3& d, double seconds, double& t,
+         std::mt19937_64& rng) {
+  int captures = 0;
+  for (int k = 0; k < static_cast<int>(seconds * 100); ++k, t += 0.01)
+    captures += session.feed(sensor.read(d, t, rng)) ? 1 : 0;
+  return captures;
+}
+
+// Turns the sensor from a to b over `seconds` (true directions); returns the captures.
+int turn(Session& session, const SimulatedSensor& sensor, const Vec3& a, const Vec3& b,
+         double seconds, double& t, std::mt19937_64& rng) {
+  int captures = 0;
+  const int n = static_cast<int>(seconds * 100);
+  for (int k = 0; k < n; ++k, t += 0.01) {
+    const double u = static_cast<double>(k) / n;
+    captures += session.feed(sensor.read((a * (1 - u) + b * u).normalized(), t, rng)) ? 1 : 0;
+  }
+  return captures;
+}
+
+// Issue 22: Space captured a free pose wherever the sensor was, so a pose far from a target
+// became a free pose by accident. Space now captures at a target only; F (captureFree) takes a
+// free pose, by itself.
+TEST(Session, ManualCaptureIsAtATargetAndAFreePoseOnlyByItsOwnKey) {
   const auto sensor = SimulatedSensor::adxl345(10);
   SessionOptions so;
   so.mode = CaptureMode::kManual;
   Session session(identityOf(sensor), so);
   std::mt19937_64 rng(1);
-  // Not still yet: refused with the reason.
-  EXPECT_FALSE(session.captureNow());
-  // Hold at a face centre of the icosahedron (37.4° from the nearest target): a free pose.
+  EXPECT_FALSE(session.captureNow());  // not still yet: refused with the reason
+  // Hold at a face centre of the icosahedron (37.4° from the nearest target).
   double t = 0.0;
-  for (int k = 0; k < 300; ++k, t += 0.01)
-    EXPECT_FALSE(session.feed(sensor.read(Vec3::Ones().normalized(), t, rng)));
+  const Vec3 face = heldWhereShown(sensor.truth, Vec3::Ones().normalized());
+  EXPECT_EQ(hold(session, sensor, face, 3.0, t, rng), 0);
   EXPECT_TRUE(session.observations().empty());  // manual: nothing taken by itself
   EXPECT_NE(session.snapshot().capture_hint.find("Not at a target"), std::string::npos);
-  auto free_pose = session.captureNow();
+  auto refused = session.captureNow();
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("Not at a target"), std::string::npos);
+  EXPECT_NE(refused.error().message.find("press F"), std::string::npos);
+  auto free_pose = session.captureFree();
   ASSERT_TRUE(free_pose) << free_pose.error().message;
   EXPECT_EQ(session.observations()[0].target, kFreePose);
-  EXPECT_FALSE(session.captureNow());  // the same hold twice: refused
+  EXPECT_FALSE(session.captureFree());  // the same hold twice: refused
+  EXPECT_FALSE(session.captureNow());
   // Move to target 6 and hold: captured as that target.
-  const Vec3 target = icosahedronTargets()[6];
-  for (int k = 0; k < 100; ++k, t += 0.01) {
-    const double u = k / 100.0;
-    session.feed(
-        sensor.read((Vec3::Ones().normalized() * (1 - u) + target * u).normalized(), t, rng));
-  }
+  const Vec3 target = heldWhereShown(sensor.truth, icosahedronTargets()[6]);
+  turn(session, sensor, face, target, 1.0, t, rng);
   auto moving = session.captureNow();
   ASSERT_FALSE(moving);
   EXPECT_NE(moving.error().message.find("still"), std::string::npos);
-  for (int k = 0; k < 300; ++k, t += 0.01) session.feed(sensor.read(target, t, rng));
+  hold(session, sensor, target, 3.0, t, rng);
   ASSERT_TRUE(session.captureNow());
   EXPECT_EQ(session.observations()[1].target, 6);
 }
 
-// Issue 14 item 2: after Backspace the screen said "ready" but Space answered "This hold is
-// already captured": the pose just removed still marked the hold as used.
-TEST(Session, AHoldWhosePoseWasUndoneOrRetakenCanBeCapturedAgain) {
-  const auto sensor = SimulatedSensor::adxl345(11);
-  SessionOptions so;
-  so.mode = CaptureMode::kManual;
-  Session session(identityOf(sensor), so);
-  std::mt19937_64 rng(3);
-  const Vec3 target = icosahedronTargets()[4];
+// Issue 22: a pose 15° off its target was captured as that target (the tolerance was 25° until
+// the fit), and seconds after Start the sensor lying where it was put down was captured. One
+// tolerance (10°) from the first pose on, and nothing captured before the sensor is turned.
+TEST(Session, AutoCaptureOnlyWithinTheToleranceAndOnlyOnceTheSensorWasTurned) {
+  const auto sensor = SimulatedSensor::adxl345(12);
+  Session session(identityOf(sensor));
+  std::mt19937_64 rng(5);
   double t = 0.0;
-  for (int k = 0; k < 300; ++k, t += 0.01) session.feed(sensor.read(target, t, rng));
-  ASSERT_TRUE(session.captureNow());
-  EXPECT_FALSE(session.captureNow());  // the same hold twice: refused
+  const Vec3 at2 = heldWhereShown(sensor.truth, icosahedronTargets()[2]);
+  // Resting at target 3 from the start: not captured, and the screen says why.
+  EXPECT_EQ(hold(session, sensor, at2, 6.0, t, rng), 0);
+  EXPECT_TRUE(session.snapshot().awaiting_turn);
+  EXPECT_NE(session.snapshot().capture_hint.find("Waiting for a turn"), std::string::npos);
+  // 15° off target 3 (a turn of 15°, so auto-capture is armed): not captured.
+  const Vec3 axis = icosahedronTargets()[2].unitOrthogonal();
+  const auto off = [&](double deg) {
+    const Vec3 shown =
+        Eigen::AngleAxisd(deg * std::numbers::pi / 180, axis) * icosahedronTargets()[2];
+    return heldWhereShown(sensor.truth, shown);
+  };
+  turn(session, sensor, at2, off(15), 1.0, t, rng);
+  EXPECT_EQ(hold(session, sensor, off(15), 4.0, t, rng), 0);
+  EXPECT_FALSE(session.snapshot().awaiting_turn);
+  EXPECT_NEAR(session.snapshot().nearest_angle_deg, 15.0, 1.0);
+  EXPECT_FALSE(session.snapshot().within_tolerance);
+  // 8° off: captured as target 3.
+  turn(session, sensor, off(15), off(8), 0.5, t, rng);
+  EXPECT_EQ(hold(session, sensor, off(8), 4.0, t, rng), 1);
+  ASSERT_EQ(session.observations().size(), 1u);
+  EXPECT_EQ(session.observations()[0].target, 2);
+}
+
+// Issue 22: Undo at the target re-captured the same hold 0.3 s later ("Removed the last pose",
+// then 12/12 again). Space after an undo still captures the hold (the user asks for it).
+TEST(Session, AHoldWhosePoseWasUndoneIsTakenAgainOnlyAfterATurnOrBySpace) {
+  const auto sensor = SimulatedSensor::adxl345(11);
+  Session session(identityOf(sensor));
+  std::mt19937_64 rng(3);
+  double t = 0.0;
+  const Vec3 flat = Vec3::UnitZ();
+  const Vec3 target = heldWhereShown(sensor.truth, icosahedronTargets()[4]);
+  hold(session, sensor, flat, 1.0, t, rng);
+  turn(session, sensor, flat, target, 1.0, t, rng);
+  EXPECT_EQ(hold(session, sensor, target, 3.0, t, rng), 1);
   ASSERT_TRUE(session.undo());
-  auto again = session.captureNow();  // the hold goes on; its pose is gone: capture it again
+  EXPECT_EQ(hold(session, sensor, target, 5.0, t, rng), 0);  // not taken again by itself
+  EXPECT_TRUE(session.snapshot().awaiting_turn);
+  auto again = session.captureNow();  // Space: the hold goes on, its pose is gone
   ASSERT_TRUE(again) << again.error().message;
-  EXPECT_EQ(session.observations().size(), 1u);
   EXPECT_EQ(session.observations()[0].target, 4);
+  ASSERT_TRUE(session.undo());
+  // Turned away by 20° and back: captured by itself again.
+  const Vec3 away = heldWhereShown(
+      sensor.truth,
+      Eigen::AngleAxisd(0.35, icosahedronTargets()[4].unitOrthogonal()) * icosahedronTargets()[4]);
+  turn(session, sensor, target, away, 0.5, t, rng);
+  turn(session, sensor, away, target, 0.5, t, rng);
+  EXPECT_EQ(hold(session, sensor, target, 4.0, t, rng), 1);
+  ASSERT_EQ(session.observations().size(), 1u);
+
+  // Manual: retake and clear free the hold for Space.
+  session.setMode(CaptureMode::kManual);
+  EXPECT_FALSE(session.captureNow());  // the same hold twice: refused
   ASSERT_TRUE(session.retake(4));
   ASSERT_TRUE(session.captureNow());
   ASSERT_TRUE(session.clear());
   ASSERT_TRUE(session.captureNow());
-
-  // Auto mode: the undone pose is taken again by itself while the hold goes on.
-  session.setMode(CaptureMode::kAuto);
-  ASSERT_TRUE(session.undo());
-  int captures = 0;
-  for (int k = 0; k < 50; ++k, t += 0.01)
-    captures += session.feed(sensor.read(target, t, rng)) ? 1 : 0;
-  EXPECT_EQ(captures, 1);
-  EXPECT_EQ(session.observations().size(), 1u);
-
-  // Undoing an older pose does not free the hold that is still captured.
-  const Vec3 other = icosahedronTargets()[0];
-  for (int k = 0; k < 100; ++k, t += 0.01) {
-    const double u = k / 100.0;
-    session.feed(sensor.read((target * (1 - u) + other * u).normalized(), t, rng));
-  }
-  for (int k = 0; k < 300; ++k, t += 0.01) session.feed(sensor.read(other, t, rng));
-  ASSERT_EQ(session.observations().size(), 2u);  // auto-captured target 1
-  session.setMode(CaptureMode::kManual);
-  ASSERT_TRUE(session.retake(4));      // the first pose, not this hold's
-  EXPECT_FALSE(session.captureNow());  // this hold's pose is still there
 }
 
 TEST(Session, AnOutlierPoseIsFlaggedAndBlocksTheVerdict) {
   const auto sensor = SimulatedSensor::adxl345(11);
   TourOptions options;
+  options.aim_uncalibrated_first = 9;  // as a person aims before the app knows the offsets
   options.seed = 12;
+  options.order = {3, 8, 0, 11, 5, 6, 1, 10, 4, 9, 2, 7};  // spread out, as the app asks
   SimulatedTour tour(sensor, options);
   Session session(identityOf(sensor));
   ASSERT_EQ(play(session, tour), 12);
@@ -285,6 +350,7 @@ TEST(Session, AnOutlierPoseIsFlaggedAndBlocksTheVerdict) {
 TEST(Session, MotionASaturatedBurstAndNanRowsAreRejectedWithCounts) {
   const auto sensor = SimulatedSensor::adxl345(13);
   TourOptions options;
+  options.aim_uncalibrated_first = 9;  // as a person aims before the app knows the offsets
   options.seed = 14;
   options.dropout_probability = 0.002;
   SimulatedTour tour(sensor, options);
@@ -327,8 +393,8 @@ TEST(Session, ObservationsFromElsewhereAreChecked) {
 }
 
 TEST(Session, PosesFarFromTheirTargetsLowerTheDesignAndAreNamed) {
-  // Every pose 20° off its target (accepted before the first fit, on the raw direction, with
-  // the wider tolerance): the design is worse and the verdict says which poses to retake.
+  // Every pose 20° off its target (added from elsewhere, as a recording's poses are): the design
+  // is worse and the verdict says which targets to retake.
   const auto sensor = SimulatedSensor::adxl345(15);
   Session session(identityOf(sensor));
   const auto& targets = icosahedronTargets();
@@ -357,6 +423,16 @@ TEST(Session, PosesFarFromTheirTargetsLowerTheDesignAndAreNamed) {
   EXPECT_NE(snap.verdict.reasons[0].find("retake the poses far from their target"),
             std::string::npos)
       << snap.verdict.reasons[0];
+  // Named by target number (issue 22: pose indices shifted when a pose was removed, while the
+  // pose list shows target numbers).
+  EXPECT_NE(snap.verdict.reasons[0].find("target 5 (20° off)"), std::string::npos)
+      << snap.verdict.reasons[0];
+  ASSERT_TRUE(session.retake(1));  // the second pose: the ones after it move up a place
+  const SessionSnapshot& after = session.snapshot();
+  std::string all;
+  for (const std::string& r : after.verdict.reasons) all += r + "\n";
+  EXPECT_NE(all.find("target 5 (20° off)"), std::string::npos) << all;
+  EXPECT_EQ(all.find("target 2 (20° off)"), std::string::npos) << all;
 }
 
 }  // namespace
