@@ -90,6 +90,7 @@ int captures(const SensorIdentity& device, const SessionOptions& options, std::u
   TourOptions tour_options;
   tour_options.rate_hz = device.rate_hz;
   tour_options.seed = seed;
+  tour_options.aim_uncalibrated_first = 9;  // as a person aims before the fit (issue 22)
   SimulatedTour tour(SimulatedSensor::adxl345(seed, device.rate_hz), tour_options);
   Session session(device, options);
   std::vector<Sample> samples;
